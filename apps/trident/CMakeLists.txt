@@ -1,0 +1,5 @@
+add_executable(trident src/main.cpp src/plugins_command.cpp src/run_command.cpp)
+target_link_libraries(trident PRIVATE trident_kernel trident_config CLI11::CLI11 spdlog::spdlog Threads::Threads)
+target_compile_definitions(trident PRIVATE TRIDENT_VERSION="${PROJECT_VERSION}")
+trident_own_target(trident)
+install(TARGETS trident RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,28 @@
+# Build helpers for Trident's own targets.
+
+# Warnings as errors for our code (third-party headers come in as SYSTEM).
+function(trident_own_target target)
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+    get_target_property(type ${target} TYPE)
+    if(type STREQUAL "SHARED_LIBRARY")
+        set_target_properties(${target} PROPERTIES
+            LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib
+            INSTALL_RPATH "$ORIGIN")
+        install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    endif()
+endfunction()
+
+# A Trident plugin: a MODULE named <name>.so in <build>/lib/trident/plugins, installed beside it.
+function(trident_add_plugin name)
+    add_library(${name} MODULE ${ARGN})
+    target_link_libraries(${name} PRIVATE trident_sdk)
+    set_target_properties(${name} PROPERTIES
+        PREFIX ""
+        LIBRARY_OUTPUT_DIRECTORY ${TRIDENT_PLUGIN_OUTPUT_DIR}
+        CXX_VISIBILITY_PRESET hidden
+        VISIBILITY_INLINES_HIDDEN ON
+        INSTALL_RPATH "$ORIGIN/../..")
+    trident_own_target(${name})
+    install(TARGETS ${name} LIBRARY DESTINATION ${TRIDENT_PLUGIN_INSTALL_DIR})
+    set_property(GLOBAL APPEND PROPERTY TRIDENT_PLUGINS ${name})
+endfunction()

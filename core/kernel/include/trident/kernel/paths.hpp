@@ -1,0 +1,13 @@
+#pragma once
+// Where the running binary and its plugins live.
+#include <filesystem>
+#include <vector>
+
+namespace trident::kernel {
+
+// Folder of the running executable (from /proc/self/exe).
+std::filesystem::path executableDir();
+// The plugin folder beside the binary: <bin>/../lib/trident/plugins (build tree and install alike).
+std::filesystem::path bundledPluginDir();
+
+}  // namespace trident::kernel

@@ -1,0 +1,41 @@
+#pragma once
+// A running site: its configuration, the plugins it loaded and the event bus. Shared by the
+// command-line shell and the clinical app.
+#include <memory>
+#include <string>
+
+#include "trident/kernel/events.hpp"
+#include "trident/kernel/plugin_registry.hpp"
+#include "trident/kernel/site_config.hpp"
+
+namespace trident::kernel {
+
+struct TrackerOpenResult {
+    std::shared_ptr<TrackerDevice> tracker;  // null on failure
+    std::string error;
+    bool bad_config = false;  // the failure was a configuration error (exit code 2)
+};
+
+class Session {
+public:
+    // Scans the bundled plugin folder and the site's folders with the site's policy; every refused
+    // plugin is published on the bus as a warning.
+    explicit Session(SiteConfig site);
+
+    const SiteConfig& site() const { return site_; }
+    PluginRegistry& plugins() { return registry_; }
+    EventBus& events() { return bus_; }
+    // Publishes the refusals of the scan (call after subscribing).
+    void announcePlugins();
+
+    // Creates and configures the site's tracker. A plugin that throws while it is created or
+    // configured is reported on the bus and skipped: the result carries the reason.
+    TrackerOpenResult openTracker();
+
+private:
+    SiteConfig site_;
+    PluginRegistry registry_;
+    EventBus bus_;
+};
+
+}  // namespace trident::kernel

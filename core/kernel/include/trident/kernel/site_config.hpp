@@ -1,0 +1,38 @@
+#pragma once
+// The site configuration: which plugins to load (and pin), the tracker and its parameters, tools,
+// calibration and logging. Validated on load; every error names the file and the JSON path.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "trident/kernel/plugin_registry.hpp"
+#include "trident/sdk/config.hpp"
+#include "trident/sdk/tool.hpp"
+
+namespace trident::kernel {
+
+struct DeviceSpec {
+    std::string plugin;
+    PluginConfig config;  // params as JSON text, with where they came from
+};
+
+struct LogSettings {
+    std::optional<std::filesystem::path> dir;  // default: $XDG_STATE_HOME/trident/logs
+    std::string level = "info";
+};
+
+struct SiteConfig {
+    std::filesystem::path file;
+    std::string name;
+    std::vector<std::filesystem::path> plugin_dirs;  // searched after the bundled folder
+    LoadPolicy policy;
+    std::optional<DeviceSpec> tracker;
+    std::vector<ToolDefinition> tools;
+    std::optional<std::filesystem::path> calibration;
+    LogSettings log;
+};
+
+SiteConfig loadSiteConfig(const std::filesystem::path& file);
+
+}  // namespace trident::kernel

@@ -1,0 +1,57 @@
+#include "trident/kernel/session.hpp"
+
+#include "trident/kernel/paths.hpp"
+
+namespace trident::kernel {
+
+Session::Session(SiteConfig site) : site_(std::move(site)) {
+    std::vector<std::filesystem::path> dirs{bundledPluginDir()};
+    dirs.insert(dirs.end(), site_.plugin_dirs.begin(), site_.plugin_dirs.end());
+    registry_.scan(dirs, site_.policy);
+}
+
+void Session::announcePlugins() {
+    for (const auto& p : registry_.loaded()) {
+        bus_.publish({"plugin", p.manifest.name, Severity::Info,
+                      "loaded plugin " + p.manifest.name + " " + p.manifest.version + " from " + p.file.string(),
+                      now()});
+    }
+    for (const auto& r : registry_.refused()) {
+        bus_.publish({"plugin", r.file.stem().string(), Severity::Warning,
+                      "refused plugin " + r.file.string() + ": " + r.reason, now()});
+    }
+    for (const auto& wanted : site_.policy.only) {
+        if (!registry_.find(wanted)) {
+            bus_.publish({"plugin", wanted, Severity::Warning,
+                          "plugin '" + wanted + "' listed by the site was not loaded", now()});
+        }
+    }
+}
+
+TrackerOpenResult Session::openTracker() {
+    TrackerOpenResult result;
+    if (!site_.tracker) {
+        result.error = site_.file.string() + ": /tracker: the site configures no tracker";
+        result.bad_config = true;
+        return result;
+    }
+    const auto& spec = *site_.tracker;
+    try {
+        auto tracker = registry_.createTracker(spec.plugin);
+        tracker->configure(spec.config, site_.tools);
+        result.tracker = std::move(tracker);
+    } catch (const ConfigError& e) {
+        result.error = "tracker plugin '" + spec.plugin + "' rejected its configuration: " + e.what();
+        result.bad_config = true;
+    } catch (const PluginError& e) {
+        result.error = e.what();
+    } catch (const std::exception& e) {
+        result.error = "tracker plugin '" + spec.plugin + "' failed while being configured: " + e.what();
+    } catch (...) {
+        result.error = "tracker plugin '" + spec.plugin + "' threw a non-standard exception";
+    }
+    if (!result.tracker) bus_.publish({"plugin", spec.plugin, Severity::Alarm, result.error, now()});
+    return result;
+}
+
+}  // namespace trident::kernel

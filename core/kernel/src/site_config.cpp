@@ -1,0 +1,95 @@
+#include "trident/kernel/site_config.hpp"
+
+#include <algorithm>
+#include <cctype>
+
+#include "trident/config/json_reader.hpp"
+#include "trident/config/tool_file.hpp"
+
+namespace trident::kernel {
+namespace fs = std::filesystem;
+using config::JsonReader;
+
+namespace {
+
+fs::path resolve(const fs::path& base, const std::string& p) {
+    const fs::path path(p);
+    return path.is_absolute() ? path : (base / path).lexically_normal();
+}
+
+bool isSha256Hex(const std::string& s) {
+    return s.size() == 64 && std::all_of(s.begin(), s.end(), [](unsigned char c) {
+               return std::isdigit(c) || (c >= 'a' && c <= 'f');
+           });
+}
+
+void readPlugins(const JsonReader& node, const fs::path& base, SiteConfig& site) {
+    node.expectObject({"dirs", "load", "pins", "pinned_only"});
+    for (const auto& d : node.array("dirs", false)) site.plugin_dirs.push_back(resolve(base, d.asString()));
+    for (const auto& n : node.array("load", false)) site.policy.only.push_back(n.asString());
+    if (auto pins = node.optionalChild("pins")) {
+        for (const auto& [name, value] : pins->node().items()) {
+            if (!value.is_string() || !isSha256Hex(value.get<std::string>())) {
+                pins->fail(name, "expected a SHA-256 digest (64 lower-case hex digits), got " +
+                                     config::describe(value));
+            }
+            site.policy.pins[name] = value.get<std::string>();
+        }
+    }
+    site.policy.pinned_only = node.optionalBool("pinned_only", false);
+}
+
+DeviceSpec readDevice(const JsonReader& node, const fs::path& base) {
+    node.expectObject({"plugin", "params"});
+    DeviceSpec spec;
+    spec.plugin = node.requiredString("plugin");
+    spec.config.base_dir = base;
+    spec.config.source = node.source();
+    spec.config.pointer = node.pointer() + "/params";
+    if (auto params = node.optionalChild("params")) spec.config.params_json = params->node().dump();
+    return spec;
+}
+
+}  // namespace
+
+SiteConfig loadSiteConfig(const fs::path& file) {
+    const config::Json json = config::readJsonFile(file);
+    const JsonReader root(json, file.string());
+    root.expectObject({"site", "plugins", "tracker", "tools", "calibration", "logging"});
+    SiteConfig site;
+    site.file = file;
+    const fs::path base = fs::absolute(file).parent_path();
+    site.name = root.requiredString("site");
+    if (auto plugins = root.optionalChild("plugins")) readPlugins(*plugins, base, site);
+    if (auto tracker = root.optionalChild("tracker")) site.tracker = readDevice(*tracker, base);
+    for (const auto& t : root.array("tools", false)) {
+        if (t.node().is_string()) {
+            site.tools.push_back(config::loadToolFile(resolve(base, t.asString())));
+        } else {
+            site.tools.push_back(config::readToolDefinition(t));
+        }
+        for (std::size_t i = 0; i + 1 < site.tools.size(); ++i) {
+            if (site.tools[i].name == site.tools.back().name)
+                t.failHere("duplicate tool name '" + site.tools.back().name + "'");
+        }
+    }
+    if (auto cal = root.optionalString("calibration")) {
+        site.calibration = resolve(base, *cal);
+        std::error_code ec;
+        if (!fs::is_regular_file(*site.calibration, ec))
+            root.fail("calibration", "file not found: " + site.calibration->string());
+    }
+    if (auto log = root.optionalChild("logging")) {
+        log->expectObject({"dir", "level"});
+        if (auto dir = log->optionalString("dir")) site.log.dir = resolve(base, *dir);
+        if (auto level = log->optionalString("level")) {
+            static const std::vector<std::string> kLevels = {"trace", "debug", "info", "warn", "error", "off"};
+            if (std::find(kLevels.begin(), kLevels.end(), *level) == kLevels.end())
+                log->fail("level", "expected one of trace, debug, info, warn, error, off; got \"" + *level + "\"");
+            site.log.level = *level;
+        }
+    }
+    return site;
+}
+
+}  // namespace trident::kernel

@@ -1,0 +1,2 @@
+trident_add_plugin(simulated_tracker simulated_tracker.cpp)
+target_link_libraries(simulated_tracker PRIVATE trident_simulation)

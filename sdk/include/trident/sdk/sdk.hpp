@@ -1,0 +1,17 @@
+#pragma once
+// Everything a plugin author needs.
+#include "trident/sdk/config.hpp"
+#include "trident/sdk/errors.hpp"
+#include "trident/sdk/frames.hpp"
+#include "trident/sdk/image.hpp"
+#include "trident/sdk/instrument.hpp"
+#include "trident/sdk/planner.hpp"
+#include "trident/sdk/plugin.hpp"
+#include "trident/sdk/registration.hpp"
+#include "trident/sdk/reporter.hpp"
+#include "trident/sdk/status.hpp"
+#include "trident/sdk/time.hpp"
+#include "trident/sdk/tool.hpp"
+#include "trident/sdk/tracker.hpp"
+#include "trident/sdk/version.hpp"
+#include "trident/sdk/volume.hpp"

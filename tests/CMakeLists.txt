@@ -1,0 +1,24 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# trident_add_test(<name> LABEL <label> SOURCES <files>... [LIBS <targets>...])
+function(trident_add_test name)
+    cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+    add_executable(${name} ${T_SOURCES})
+    target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS})
+    target_compile_definitions(${name} PRIVATE
+        TRIDENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        TRIDENT_BINARY_DIR="${PROJECT_BINARY_DIR}"
+        TRIDENT_DATA_DIR="${TRIDENT_DATA_DIR}"
+        TRIDENT_FIXTURE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/fixture-plugins"
+        TRIDENT_PLUGIN_DIR="${TRIDENT_PLUGIN_OUTPUT_DIR}"
+        TRIDENT_BIN="$<TARGET_FILE:trident>")
+    set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
+    trident_own_target(${name})
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${T_LABEL})
+endfunction()
+
+add_subdirectory(fixtures/plugins)
+add_subdirectory(unit)
+add_subdirectory(integration)
+add_subdirectory(e2e)

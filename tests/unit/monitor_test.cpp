@@ -1,0 +1,55 @@
+#include <gtest/gtest.h>
+
+#include "trident/kernel/tracking_monitor.hpp"
+
+using namespace trident;
+using namespace trident::kernel;
+
+namespace {
+TrackingFrame frameAt(SteadyClock::time_point t, std::uint64_t i, ToolStatus s, CameraStatus left) {
+    TrackingFrame f;
+    f.timestamp = {t, i};
+    f.cameras = {{"left", left}, {"middle", CameraStatus::OK}};
+    ToolPose p;
+    p.name = "probe";
+    p.status = s;
+    if (isUsable(s)) p.pose = RigidTransform("probe", "tracker");
+    f.tools.push_back(p);
+    return f;
+}
+}  // namespace
+
+TEST(TrackingMonitor, PublishesEachStatusChangeOnce) {
+    EventBus bus;
+    std::vector<Event> events;
+    bus.subscribe([&](const Event& e) { events.push_back(e); });
+    TrackingMonitor monitor(bus);
+    const auto t0 = SteadyClock::now();
+    const std::vector<ToolStatus> seq = {ToolStatus::OK, ToolStatus::OK, ToolStatus::MISSING, ToolStatus::MISSING,
+                                         ToolStatus::OK};
+    for (std::size_t i = 0; i < seq.size(); ++i) {
+        const auto cam = i == 3 ? CameraStatus::BLOCKED : CameraStatus::OK;
+        monitor.observe(frameAt(t0 + std::chrono::milliseconds(10 * i), i, seq[i], cam));
+    }
+    int tool_events = 0, camera_events = 0;
+    for (const auto& e : events) {
+        if (e.type == "tool_status") ++tool_events;
+        if (e.type == "camera_status") ++camera_events;
+    }
+    EXPECT_EQ(tool_events, 3);    // OK, MISSING, OK
+    EXPECT_EQ(camera_events, 2);  // left BLOCKED, left OK again (initial OK is not news)
+    EXPECT_EQ(monitor.tools().at("probe").status, ToolStatus::OK);
+}
+
+TEST(TrackingMonitor, RateCountsUsablePosesInTheWindow) {
+    EventBus bus;
+    TrackingMonitor monitor(bus, 1.0);
+    const auto t0 = SteadyClock::now();
+    // 100 Hz for 2 s, every 4th frame MISSING: 75 usable poses per second.
+    for (int i = 0; i < 200; ++i) {
+        monitor.observe(frameAt(t0 + std::chrono::milliseconds(10 * i), static_cast<std::uint64_t>(i),
+                                i % 4 == 3 ? ToolStatus::MISSING : ToolStatus::OK, CameraStatus::OK));
+    }
+    EXPECT_NEAR(monitor.tools().at("probe").usable_rate_hz, 75.0, 1.0);
+    EXPECT_NEAR(monitor.frameRateHz(), 100.0, 1.0);
+}
