@@ -2,3 +2,8 @@
 add_subdirectory(config)
 add_subdirectory(kernel)
 add_subdirectory(simulation)
+foreach(component camera triangulation detection)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
+        add_subdirectory(${component})
+    endif()
+endforeach()
