@@ -12,6 +12,8 @@ if(CCACHE_PROGRAM)
     set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+# One layout for the build tree and every install prefix: bin/, lib/, lib/trident/plugins/.
+set(CMAKE_INSTALL_LIBDIR lib CACHE PATH "Library folder (fixed: plugins are found relative to bin/)" FORCE)
 include(GNUInstallDirs)
 include(CTest)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

@@ -8,6 +8,10 @@ target_link_libraries(trident_sdk INTERFACE Eigen3::Eigen)
 target_compile_features(trident_sdk INTERFACE cxx_std_20)
 set_target_properties(trident_sdk PROPERTIES EXPORT_NAME sdk)
 
+# The plugin ABI version, read from the header that defines it.
+file(STRINGS include/trident/sdk/version.hpp abi_line REGEX "kPluginAbiVersion = [0-9]+")
+string(REGEX MATCH "[0-9]+" TRIDENT_PLUGIN_ABI_VERSION "${abi_line}")
+
 include(CMakePackageConfigHelpers)
 set(TRIDENT_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/Trident)
 install(DIRECTORY include/trident DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

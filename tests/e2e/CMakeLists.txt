@@ -1,0 +1,10 @@
+add_test(NAME e2e.sdk_out_of_tree
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk_out_of_tree.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(e2e.sdk_out_of_tree PROPERTIES LABELS e2e TIMEOUT 300)
+
+# The README's main job until the phantom experiment exists: the simulator site in the headless shell.
+add_test(NAME e2e.simulator_site_headless
+    COMMAND $<TARGET_FILE:trident> run ${PROJECT_SOURCE_DIR}/resources/sites/simulator.json --headless --duration 2.5)
+set_tests_properties(e2e.simulator_site_headless PROPERTIES LABELS e2e TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "t=2\\.0s.*handpiece OK .*reference OK"
+    ENVIRONMENT "XDG_STATE_HOME=${CMAKE_BINARY_DIR}/tests/state")

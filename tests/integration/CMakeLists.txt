@@ -1,0 +1,5 @@
+trident_add_test(plugin_loader_test LABEL integration SOURCES plugin_loader_test.cpp LIBS trident_kernel)
+add_dependencies(plugin_loader_test good_fixture no_entry_points wrong_abi throws_on_create throws_on_configure
+    descriptor_throws name_mismatch simulated_tracker)
+trident_add_test(cli_test LABEL integration SOURCES cli_test.cpp LIBS trident_kernel)
+add_dependencies(cli_test trident simulated_tracker good_fixture throws_on_configure throws_on_create)

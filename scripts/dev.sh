@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# One entry point for a fresh Debian 12 machine:
+#   scripts/dev.sh main   install what is missing, build, run the main job
+#   scripts/dev.sh test   install what is missing, build, run every test (Release, then ASan+UBSan)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+what=${1:-}
+case "$what" in main|test) ;; *) echo "usage: scripts/dev.sh main|test" >&2; exit 2 ;; esac
+
+bash scripts/bootstrap.sh
+export CCACHE_DIR=${CCACHE_DIR:-$HOME/.cache/ccache}
+export CCACHE_MAXSIZE=${CCACHE_MAXSIZE:-5G}
+
+build() {
+    mkdir -p build
+    cmake --preset "$1" > "build/$1.configure.log" 2>&1 || { cat "build/$1.configure.log"; exit 1; }
+    cmake --build --preset "$1"
+}
+
+if [ "$what" = main ]; then
+    build default
+    # The main job: the simulated tracker in the headless shell, printing live tool status.
+    exec build/default/bin/trident run resources/sites/simulator.json --headless --duration 10
+fi
+
+build default
+ctest --preset default
+build asan
+ctest --preset asan
