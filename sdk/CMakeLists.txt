@@ -10,7 +10,8 @@ set_target_properties(trident_sdk PROPERTIES EXPORT_NAME sdk)
 
 # The plugin ABI version, read from the header that defines it.
 file(STRINGS include/trident/sdk/version.hpp abi_line REGEX "kPluginAbiVersion = [0-9]+")
-string(REGEX MATCH "[0-9]+" TRIDENT_PLUGIN_ABI_VERSION "${abi_line}")
+string(REGEX MATCH "kPluginAbiVersion = ([0-9]+)" _ "${abi_line}")
+set(TRIDENT_PLUGIN_ABI_VERSION ${CMAKE_MATCH_1})
 
 include(CMakePackageConfigHelpers)
 set(TRIDENT_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/Trident)

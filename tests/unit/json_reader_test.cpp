@@ -24,6 +24,11 @@ TEST(JsonReader, SyntaxErrorNamesFileLineAndColumn) {
     EXPECT_NE(msg.find("invalid JSON"), std::string::npos) << msg;
 }
 
+TEST(JsonReader, NumberOverflowIsAConfigError) {
+    const std::string msg = errorOf([] { parseJson(R"({"a": 1e999})", "cal.json"); });
+    EXPECT_NE(msg.find("cal.json: invalid JSON"), std::string::npos) << msg;
+}
+
 TEST(JsonReader, MissingFileIsNamed) {
     const std::string msg = errorOf([] { readJsonFile("/nonexistent/trident/site.json"); });
     EXPECT_NE(msg.find("/nonexistent/trident/site.json: file not found"), std::string::npos) << msg;

@@ -38,7 +38,7 @@ TEST(TrackingMonitor, PublishesEachStatusChangeOnce) {
     }
     EXPECT_EQ(tool_events, 3);    // OK, MISSING, OK
     EXPECT_EQ(camera_events, 2);  // left BLOCKED, left OK again (initial OK is not news)
-    EXPECT_EQ(monitor.tools().at("probe").status, ToolStatus::OK);
+    EXPECT_EQ(monitor.tools(t0 + std::chrono::milliseconds(40)).at("probe").status, ToolStatus::OK);
 }
 
 TEST(TrackingMonitor, RateCountsUsablePosesInTheWindow) {
@@ -50,6 +50,37 @@ TEST(TrackingMonitor, RateCountsUsablePosesInTheWindow) {
         monitor.observe(frameAt(t0 + std::chrono::milliseconds(10 * i), static_cast<std::uint64_t>(i),
                                 i % 4 == 3 ? ToolStatus::MISSING : ToolStatus::OK, CameraStatus::OK));
     }
-    EXPECT_NEAR(monitor.tools().at("probe").usable_rate_hz, 75.0, 1.0);
+    EXPECT_NEAR(monitor.tools(t0 + std::chrono::milliseconds(1990)).at("probe").usable_rate_hz, 75.0, 1.0);
     EXPECT_NEAR(monitor.frameRateHz(), 100.0, 1.0);
+}
+
+TEST(TrackingMonitor, AnOldPoseIsStaleNeverLive) {
+    EventBus bus;
+    TrackingMonitor monitor(bus, 1.0, 0.1);
+    const auto t0 = SteadyClock::now();
+    monitor.observe(frameAt(t0, 0, ToolStatus::OK, CameraStatus::OK));
+    auto fresh = monitor.tools(t0 + std::chrono::milliseconds(50)).at("probe");
+    EXPECT_EQ(fresh.status, ToolStatus::OK);
+    EXPECT_TRUE(fresh.pose.has_value());
+    auto old = monitor.tools(t0 + std::chrono::milliseconds(150)).at("probe");
+    EXPECT_EQ(old.status, ToolStatus::STALE);
+    EXPECT_FALSE(old.pose.has_value());
+}
+
+TEST(TrackingMonitor, APoseInTheWrongFramesIsNotUsed) {
+    EventBus bus;
+    std::vector<Event> alarms;
+    bus.subscribe([&](const Event& e) {
+        if (e.type == "alarm") alarms.push_back(e);
+    });
+    TrackingMonitor monitor(bus);
+    const auto t0 = SteadyClock::now();
+    auto f = frameAt(t0, 0, ToolStatus::OK, CameraStatus::OK);
+    f.tools[0].pose = RigidTransform("probe", "image");
+    monitor.observe(f);
+    const auto s = monitor.tools(t0).at("probe");
+    EXPECT_EQ(s.status, ToolStatus::BAD_FIT);
+    EXPECT_FALSE(s.pose.has_value());
+    ASSERT_EQ(alarms.size(), 1u);
+    EXPECT_NE(alarms[0].message.find("probe->image"), std::string::npos);
 }

@@ -40,10 +40,10 @@ nlohmann::json statusJson(double t, const kernel::TrackingMonitor& monitor, cons
     j["cameras"] = nlohmann::json::object();
     for (const auto& [name, status] : monitor.cameras()) j["cameras"][name] = std::string(toString(status));
     j["tools"] = nlohmann::json::array();
-    for (const auto& [name, s] : monitor.tools()) {
+    for (const auto& [name, s] : monitor.tools(SteadyClock::now())) {
         nlohmann::json tj{{"name", name}, {"status", std::string(toString(s.status))}, {"rate_hz", s.usable_rate_hz}};
-        if (s.last_pose) {
-            const Eigen::Vector3d p = s.last_pose->translation();
+        if (s.pose) {
+            const Eigen::Vector3d p = s.pose->translation();
             tj["position_mm"] = {p.x(), p.y(), p.z()};
         }
         j["tools"].push_back(tj);
@@ -60,10 +60,10 @@ void printStatus(double t, const kernel::TrackingMonitor& monitor, const std::st
         line << "  cameras:";
         for (const auto& [name, status] : monitor.cameras()) line << " " << name << "=" << toString(status);
     }
-    for (const auto& [name, s] : monitor.tools()) {
+    for (const auto& [name, s] : monitor.tools(SteadyClock::now())) {
         line << "  | " << name << " " << toString(s.status) << " " << std::setprecision(1) << s.usable_rate_hz
              << " Hz";
-        if (s.last_pose) line << " at " << vec3(s.last_pose->translation()) << " mm";
+        if (s.pose) line << " at " << vec3(s.pose->translation()) << " mm";
     }
     std::cout << line.str() << std::endl;
 }
@@ -107,21 +107,36 @@ Runner addRunCommand(CLI::App& app) {
         const auto t0 = SteadyClock::now();
         auto next_print = t0 + std::chrono::seconds(1);
         auto elapsed = [&] { return std::chrono::duration<double>(SteadyClock::now() - t0).count(); };
-        if (opened.tracker) {
-            opened.tracker->start();
+        // Every call into the plugin is guarded here, while its library is loaded: an exception
+        // object whose type lives in the plugin must not outlive the session.
+        auto guarded = [&](const char* what, auto&& call) {
+            try {
+                call();
+                return true;
+            } catch (const std::exception& e) {
+                opened.error = std::string("tracker ") + what + " failed: " + e.what();
+            } catch (...) {
+                opened.error = std::string("tracker ") + what + " failed with a non-standard exception";
+            }
+            session.events().publish(
+                {"alarm", session.site().tracker->plugin, kernel::Severity::Alarm, opened.error, now()});
+            exit_code = kRuntimeFailure;
+            return false;
+        };
+        if (opened.tracker && guarded("start", [&] { opened.tracker->start(); })) {
             spdlog::info("tracker '{}' started at {:.1f} Hz nominal", session.site().tracker->plugin,
                          opened.tracker->nominalRateHz());
+        } else {
+            opened.tracker.reset();
         }
         while (g_signal == 0 && (opt->duration <= 0 || elapsed() < opt->duration)) {
             if (opened.tracker) {
-                try {
+                const bool ok = guarded("frame", [&] {
                     if (auto frame = opened.tracker->nextFrame(std::chrono::milliseconds(100))) monitor.observe(*frame);
-                } catch (const std::exception& e) {
-                    opened.error = std::string("tracker failed: ") + e.what();
-                    session.events().publish({"alarm", session.site().tracker->plugin, kernel::Severity::Alarm,
-                                              opened.error, now()});
+                });
+                if (!ok) {
+                    guarded("stop", [&] { opened.tracker->stop(); });
                     opened.tracker.reset();
-                    exit_code = kRuntimeFailure;
                 }
             } else {
                 std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -135,7 +150,7 @@ Runner addRunCommand(CLI::App& app) {
                 }
             }
         }
-        if (opened.tracker) opened.tracker->stop();
+        if (opened.tracker) guarded("stop", [&] { opened.tracker->stop(); });
         if (g_signal != 0) spdlog::info("stopped by signal {}", g_signal.load());
         spdlog::info("session ended after {:.1f} s, {} frames", elapsed(), monitor.frames());
         std::signal(SIGINT, SIG_DFL);

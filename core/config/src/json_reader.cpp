@@ -54,6 +54,8 @@ Json parseJson(std::string_view text, const std::string& source) {
         if (colon != std::string::npos) what = what.substr(colon);
         throw ConfigError(source + ":" + std::to_string(line) + ":" + std::to_string(column),
                           "invalid JSON (" + what + ")");
+    } catch (const Json::exception& e) {  // e.g. a number too large for a double
+        throw ConfigError(source, std::string("invalid JSON (") + e.what() + ")");
     }
 }
 

@@ -20,6 +20,12 @@ void Session::announcePlugins() {
         bus_.publish({"plugin", r.file.stem().string(), Severity::Warning,
                       "refused plugin " + r.file.string() + ": " + r.reason, now()});
     }
+    for (const auto& [name, digest] : site_.policy.pins) {
+        if (!registry_.find(name)) {
+            bus_.publish({"plugin", name, Severity::Warning,
+                          "the site pins plugin '" + name + "' but no such plugin was loaded", now()});
+        }
+    }
     for (const auto& wanted : site_.policy.only) {
         if (!registry_.find(wanted)) {
             bus_.publish({"plugin", wanted, Severity::Warning,
@@ -33,6 +39,7 @@ TrackerOpenResult Session::openTracker() {
     if (!site_.tracker) {
         result.error = site_.file.string() + ": /tracker: the site configures no tracker";
         result.bad_config = true;
+        bus_.publish({"plugin", "tracker", Severity::Alarm, result.error, now()});
         return result;
     }
     const auto& spec = *site_.tracker;

@@ -64,7 +64,11 @@ SiteConfig loadSiteConfig(const fs::path& file) {
     if (auto tracker = root.optionalChild("tracker")) site.tracker = readDevice(*tracker, base);
     for (const auto& t : root.array("tools", false)) {
         if (t.node().is_string()) {
-            site.tools.push_back(config::loadToolFile(resolve(base, t.asString())));
+            try {
+                site.tools.push_back(config::loadToolFile(resolve(base, t.asString())));
+            } catch (const ConfigError& e) {
+                t.failHere(std::string("tool file: ") + e.what());
+            }
         } else {
             site.tools.push_back(config::readToolDefinition(t));
         }

@@ -29,8 +29,18 @@ void TrackingMonitor::observe(const TrackingFrame& frame) {
         }
         summary.status = tool.status;
         summary.fre_mm = tool.fre_mm;
+        summary.pose.reset();
         if (isUsable(tool.status) && tool.pose) {
-            summary.last_pose = tool.pose;
+            if (tool.pose->from() != tool.name || tool.pose->to() != frames::kTracker) {
+                bus_.publish({"alarm", tool.name, Severity::Alarm,
+                              "tool " + tool.name + ": pose is " + tool.pose->describe() + ", expected " + tool.name +
+                                  "->" + frames::kTracker + "; not used",
+                              frame.timestamp});
+                summary.status = ToolStatus::BAD_FIT;
+                continue;
+            }
+            summary.pose = tool.pose;
+            last_usable_[tool.name] = now;
             times.push_back(now);
         }
     }
@@ -47,11 +57,17 @@ void TrackingMonitor::prune(SteadyClock::time_point now) {
 
 double TrackingMonitor::frameRateHz() const { return static_cast<double>(frame_times_.size()) / window_s_; }
 
-std::map<std::string, ToolSummary> TrackingMonitor::tools() const {
+std::map<std::string, ToolSummary> TrackingMonitor::tools(SteadyClock::time_point now) const {
     auto out = tools_;
     for (auto& [name, summary] : out) {
         auto it = usable_times_.find(name);
         summary.usable_rate_hz = it == usable_times_.end() ? 0.0 : static_cast<double>(it->second.size()) / window_s_;
+        const auto last = last_usable_.find(name);
+        if (isUsable(summary.status) && last != last_usable_.end() &&
+            std::chrono::duration<double>(now - last->second).count() > stale_after_s_) {
+            summary.status = ToolStatus::STALE;
+            summary.pose.reset();
+        }
     }
     return out;
 }

@@ -37,7 +37,7 @@ std::shared_ptr<const Motion> readMotion(const config::JsonReader& m, const Tool
         const Eigen::Vector3d dir = m.requiredVector3("direction");
         if (dir.norm() < 1e-9) m.fail("direction", "expected a non-zero direction");
         return makeDrill(m.requiredVector3("entry"), dir, tip, readOrientation(m),
-                         m.optionalNumber("depth_mm", 10.0, 0.0, 100.0),
+                         m.optionalNumber("depth_mm", 10.0, 0.1, 100.0),
                          m.optionalNumber("speed_mm_s", 2.0, 1e-3, 1000.0));
     }
     if (type == "random") {

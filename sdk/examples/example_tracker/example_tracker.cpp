@@ -17,18 +17,18 @@ public:
         } catch (const nlohmann::json::exception& e) {
             throw trident::ConfigError(config.where(), std::string("invalid JSON: ") + e.what());
         }
+        if (!params.is_object()) throw trident::ConfigError(config.where(), "expected an object");
         for (const auto& [key, value] : params.items()) {
             if (key != "rate_hz" && key != "radius_mm" && key != "center")
                 throw trident::ConfigError(config.where(key), "unknown key; expected rate_hz, radius_mm, center");
         }
-        rate_hz_ = params.value("rate_hz", 30.0);
-        if (!(rate_hz_ > 0.0 && rate_hz_ <= 1000.0))
-            throw trident::ConfigError(config.where("rate_hz"), "expected a number in (0, 1000]");
-        radius_ = params.value("radius_mm", 50.0);
+        rate_hz_ = number(params, config, "rate_hz", 30.0, 1e-3, 1000.0);
+        radius_ = number(params, config, "radius_mm", 50.0, 0.0, 1000.0);
         if (params.contains("center")) {
-            const auto c = params["center"].get<std::vector<double>>();
-            if (c.size() != 3) throw trident::ConfigError(config.where("center"), "expected [x, y, z]");
-            center_ = {c[0], c[1], c[2]};
+            const auto& c = params["center"];
+            if (!c.is_array() || c.size() != 3 || !c[0].is_number() || !c[1].is_number() || !c[2].is_number())
+                throw trident::ConfigError(config.where("center"), "expected [x, y, z] in mm");
+            center_ = {c[0].get<double>(), c[1].get<double>(), c[2].get<double>()};
         }
         for (const auto& t : tools) names_.push_back(t.name);
     }
@@ -43,7 +43,10 @@ public:
     std::optional<trident::TrackingFrame> nextFrame(std::chrono::milliseconds timeout) override {
         const auto period = std::chrono::duration<double>(1.0 / rate_hz_);
         const auto due = start_ + std::chrono::duration_cast<trident::SteadyClock::duration>(period * index_);
-        if (due > trident::SteadyClock::now() + timeout) return std::nullopt;
+        if (due > trident::SteadyClock::now() + timeout) {
+            std::this_thread::sleep_for(timeout);  // nothing due within the timeout
+            return std::nullopt;
+        }
         std::this_thread::sleep_until(due);
         trident::TrackingFrame frame;
         frame.timestamp = {due, index_};
@@ -65,6 +68,17 @@ public:
     double nominalRateHz() const override { return rate_hz_; }
 
 private:
+    // A number field within [min, max]; errors name the field.
+    static double number(const nlohmann::json& params, const trident::PluginConfig& config, const char* key,
+                         double fallback, double min, double max) {
+        if (!params.contains(key)) return fallback;
+        const auto& v = params[key];
+        if (!v.is_number() || v.get<double>() < min || v.get<double>() > max)
+            throw trident::ConfigError(config.where(key), "expected a number in [" + std::to_string(min) + ", " +
+                                                              std::to_string(max) + "], got " + v.dump());
+        return v.get<double>();
+    }
+
     double rate_hz_ = 30.0;
     double radius_ = 50.0;
     Eigen::Vector3d center_{0.0, 0.0, 900.0};

@@ -15,7 +15,7 @@ struct InstrumentModel {
     std::string tool;                                      // tracked tool carrying the instrument
     Eigen::Vector3d tip_mm = Eigen::Vector3d::Zero();      // tool frame (eq. 13)
     Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();       // tool frame, unit, towards the tip (eq. 17)
-    RigidTransform drill_model_to_tool{frames::kDrillModel, "tool"};  // eq. 20
+    RigidTransform drill_model_to_tool;  // drill_model -> <tool name>, eq. 20
     std::vector<double> drill_lengths_mm;
 };
 

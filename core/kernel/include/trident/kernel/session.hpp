@@ -18,14 +18,14 @@ struct TrackerOpenResult {
 
 class Session {
 public:
-    // Scans the bundled plugin folder and the site's folders with the site's policy; every refused
-    // plugin is published on the bus as a warning.
+    // Scans the bundled plugin folder and the site's folders with the site's policy.
     explicit Session(SiteConfig site);
 
     const SiteConfig& site() const { return site_; }
     PluginRegistry& plugins() { return registry_; }
     EventBus& events() { return bus_; }
-    // Publishes the refusals of the scan (call after subscribing).
+    // Publishes what the scan loaded and refused, and site entries that matched nothing (call after
+    // subscribing).
     void announcePlugins();
 
     // Creates and configures the site's tracker. A plugin that throws while it is created or

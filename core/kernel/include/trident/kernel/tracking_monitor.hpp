@@ -11,21 +11,25 @@
 namespace trident::kernel {
 
 struct ToolSummary {
-    ToolStatus status = ToolStatus::MISSING;
-    double usable_rate_hz = 0.0;  // usable poses per second over the window
-    std::optional<RigidTransform> last_pose;
+    ToolStatus status = ToolStatus::MISSING;  // STALE when the last usable pose is too old
+    double usable_rate_hz = 0.0;              // usable poses per second over the window
+    std::optional<RigidTransform> pose;       // the current pose, only while status is usable
     std::optional<double> fre_mm;
 };
 
 class TrackingMonitor {
 public:
-    explicit TrackingMonitor(EventBus& bus, double window_s = 1.0) : bus_(bus), window_s_(window_s) {}
+    // A usable pose older than `stale_after_s` at query time is reported STALE.
+    explicit TrackingMonitor(EventBus& bus, double window_s = 1.0, double stale_after_s = 0.1)
+        : bus_(bus), window_s_(window_s), stale_after_s_(stale_after_s) {}
 
+    // A pose whose frames are not <tool name> -> tracker is not used, and raises an alarm.
     void observe(const TrackingFrame& frame);
 
     std::uint64_t frames() const { return frames_; }
     double frameRateHz() const;
-    std::map<std::string, ToolSummary> tools() const;
+    // Tool summaries as of `now` (the time of the display or decision that uses them).
+    std::map<std::string, ToolSummary> tools(SteadyClock::time_point now) const;
     const std::map<std::string, CameraStatus>& cameras() const { return cameras_; }
 
 private:
@@ -33,10 +37,12 @@ private:
 
     EventBus& bus_;
     double window_s_;
+    double stale_after_s_;
     std::uint64_t frames_ = 0;
     std::deque<SteadyClock::time_point> frame_times_;
     std::map<std::string, std::deque<SteadyClock::time_point>> usable_times_;
     std::map<std::string, ToolSummary> tools_;
+    std::map<std::string, SteadyClock::time_point> last_usable_;
     std::map<std::string, CameraStatus> cameras_;
 };
 
