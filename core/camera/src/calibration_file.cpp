@@ -118,28 +118,13 @@ CameraRig readCalibration(const JsonReader& root) {
     return rig;
 }
 
-namespace {
-// config::parseJson turns syntax errors into ConfigError, but nlohmann reports a number literal
-// that overflows a double (e.g. 1e999) as out_of_range; name the file for that too.
-template <typename Parse>
-Json parseNamed(const std::string& source, Parse&& parse) {
-    try {
-        return parse();
-    } catch (const Json::out_of_range& e) {
-        std::string what = e.what();
-        if (const auto at = what.find("] "); at != std::string::npos) what = what.substr(at + 2);
-        throw ConfigError(source, "invalid JSON (" + what + "; numbers must be finite)");
-    }
-}
-}  // namespace
-
 CameraRig parseCalibration(std::string_view text, const std::string& source) {
-    const Json j = parseNamed(source, [&] { return config::parseJson(text, source); });
+    const Json j = config::parseJson(text, source);
     return readCalibration(JsonReader(j, source));
 }
 
 CameraRig loadCalibration(const std::filesystem::path& path) {
-    const Json j = parseNamed(path.string(), [&] { return config::readJsonFile(path); });
+    const Json j = config::readJsonFile(path);
     return readCalibration(JsonReader(j, path.string()));
 }
 

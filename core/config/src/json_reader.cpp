@@ -55,7 +55,10 @@ Json parseJson(std::string_view text, const std::string& source) {
         throw ConfigError(source + ":" + std::to_string(line) + ":" + std::to_string(column),
                           "invalid JSON (" + what + ")");
     } catch (const Json::exception& e) {  // e.g. a number too large for a double
-        throw ConfigError(source, std::string("invalid JSON (") + e.what() + ")");
+        std::string what = e.what();
+        if (const auto end = what.find("] "); what.rfind("[json.exception", 0) == 0 && end != std::string::npos)
+            what = what.substr(end + 2);
+        throw ConfigError(source, "invalid JSON (" + what + ")");
     }
 }
 
