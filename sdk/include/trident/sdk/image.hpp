@@ -30,6 +30,7 @@ struct CameraFrame {
     std::uint64_t trigger_index = 0;
     Timestamp timestamp;
     std::optional<Image> image;  // absent when the camera gave no frame
+    std::string error;           // why there is no usable image, when there is none
 };
 
 struct FrameSet {

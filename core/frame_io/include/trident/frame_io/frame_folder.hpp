@@ -1,0 +1,31 @@
+#pragma once
+// Frame triplets on disk (BRIEF section 4): a folder of NNNNNN_<camera>.png, 8- or 16-bit
+// greyscale; a missing file means that camera gave no frame for that index.
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "trident/sdk/image.hpp"
+
+namespace trident::frame_io {
+
+// Reads one greyscale PNG (or any format OpenCV reads); throws ConfigError naming the file when it
+// cannot be read or is not single-channel 8/16-bit.
+Image readImage(const std::filesystem::path& file);
+void writeImage(const std::filesystem::path& file, const Image& image);
+
+// The frame indices present in a folder (any camera), sorted; throws ConfigError if it is no folder.
+std::vector<std::uint64_t> listFrameIndices(const std::filesystem::path& dir);
+
+std::filesystem::path framePath(const std::filesystem::path& dir, std::uint64_t index, const std::string& camera);
+
+// One triplet: each camera's frame, MISSING (file absent or unreadable, with `error` saying which
+// and why) or OK. An image whose size differs from `expected_size` (when given) is MISSING too.
+FrameSet readTriplet(const std::filesystem::path& dir, std::uint64_t index, const std::vector<std::string>& cameras,
+                     const std::map<std::string, std::pair<int, int>>& expected_size = {});
+// Writes the cameras that have an image.
+void writeTriplet(const std::filesystem::path& dir, const FrameSet& frames);
+
+}  // namespace trident::frame_io

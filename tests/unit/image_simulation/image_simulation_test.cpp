@@ -1,0 +1,153 @@
+// The rendered frames against their own ground truth, and the frame folder round trip.
+#include <gtest/gtest.h>
+
+#include <numeric>
+
+#include "../test_files.hpp"
+#include "trident/camera/simulated_rig.hpp"
+#include "trident/frame_io/frame_folder.hpp"
+#include "trident/image_simulation/image_simulator.hpp"
+
+using namespace trident;
+using namespace trident::simulation;
+
+namespace {
+
+ToolDefinition handpiece() {
+    ToolDefinition t;
+    t.name = "handpiece";
+    t.markers = {{-40, 0, 0}, {35, 0, 0}, {0, 55, 0}};
+    t.tip = Eigen::Vector3d(0, -25, -140);
+    return t;
+}
+
+PlacedTool placed(const Eigen::Vector3d& at) {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translation() = at;
+    return {handpiece(), pose};
+}
+
+// Intensity-weighted centroid of the bright pixels in a window (background subtracted).
+Eigen::Vector2d centroid(const Image& img, const Eigen::Vector2d& around, int half, double bg) {
+    double sx = 0, sy = 0, s = 0;
+    for (int y = static_cast<int>(around.y()) - half; y <= static_cast<int>(around.y()) + half; ++y) {
+        for (int x = static_cast<int>(around.x()) - half; x <= static_cast<int>(around.x()) + half; ++x) {
+            const double v = img.bytes[static_cast<std::size_t>(y) * img.width + x] - bg;
+            if (v < 20) continue;
+            sx += v * x;
+            sy += v * y;
+            s += v;
+        }
+    }
+    return {sx / s, sy / s};
+}
+
+}  // namespace
+
+TEST(ImageSimulator, LedsAppearAtTheirTrueProjections) {
+    const ImageSimulator sim(camera::makeSimulatedRig({}), {});
+    const auto out = sim.render({placed({10, -20, 900})}, 0);
+    ASSERT_EQ(out.frames.cameras.size(), 3u);
+    ASSERT_EQ(out.truth.markers.size(), 3u);
+    for (const auto& m : out.truth.markers) {
+        for (const auto& cam : {"left", "middle", "right"}) {
+            ASSERT_TRUE(m.visible.at(cam));
+            const Image& img = *out.frames.cameras.at(cam).image;
+            EXPECT_EQ(img.width, 2048);
+            EXPECT_EQ(img.height, 1088);
+            const Eigen::Vector2d c = centroid(img, m.pixel.at(cam), 10, 10.0);
+            EXPECT_LT((c - m.pixel.at(cam)).norm(), 0.15) << cam << " marker " << m.index;
+        }
+    }
+}
+
+TEST(ImageSimulator, BackgroundHasTheConfiguredLevelAndNoise) {
+    ImageSimulatorSettings s;
+    s.sensor.background_dn = 12.0;
+    s.sensor.read_noise_dn = 2.0;
+    const ImageSimulator sim(camera::makeSimulatedRig({}), s);
+    const auto out = sim.render({}, 3);
+    const auto& b = out.frames.cameras.at("middle").image->bytes;
+    const double mean = std::accumulate(b.begin(), b.end(), 0.0) / b.size();
+    double var = 0;
+    for (auto v : b) var += (v - mean) * (v - mean);
+    EXPECT_NEAR(mean, 12.0, 0.05);
+    EXPECT_NEAR(std::sqrt(var / b.size()), std::sqrt(4.0 + 1.0 / 12.0), 0.05);  // read noise + quantisation
+}
+
+TEST(ImageSimulator, DeterministicWithASeedAndDifferentPerFrame) {
+    const ImageSimulator a(camera::makeSimulatedRig({}), {}), b(camera::makeSimulatedRig({}), {});
+    const auto fa = a.render({placed({0, 0, 800})}, 5), fb = b.render({placed({0, 0, 800})}, 5);
+    EXPECT_EQ(fa.frames.cameras.at("left").image->bytes, fb.frames.cameras.at("left").image->bytes);
+    const auto next = a.render({placed({0, 0, 800})}, 6);
+    EXPECT_NE(fa.frames.cameras.at("left").image->bytes, next.frames.cameras.at("left").image->bytes);
+}
+
+TEST(ImageSimulator, FaultsHideWhatTheyShould) {
+    const ImageSimulator sim(camera::makeSimulatedRig({}), {});
+    Faults f;
+    f.blocked_cameras = {"right"};
+    f.missing_cameras = {"left"};
+    f.hidden_markers = {{"handpiece", 2}};
+    f.trigger_offset["middle"] = 1;
+    const auto out = sim.render({placed({0, 0, 900})}, 10, f);
+    EXPECT_EQ(out.frames.cameras.at("left").status, CameraStatus::MISSING);
+    EXPECT_FALSE(out.frames.cameras.at("left").image.has_value());
+    EXPECT_EQ(out.frames.cameras.at("middle").trigger_index, 11u);
+    const auto& right = out.frames.cameras.at("right").image->bytes;
+    EXPECT_LT(*std::max_element(right.begin(), right.end()), 40);  // nothing bright behind the block
+    for (const auto& m : out.truth.markers) {
+        EXPECT_FALSE(m.visible.at("right"));
+        EXPECT_EQ(m.visible.at("middle"), m.index != 2);
+    }
+}
+
+TEST(ImageSimulator, SpuriousReflectionsAreRenderedAndReported) {
+    ImageSimulatorSettings s;
+    s.spurious.count = 3;
+    const ImageSimulator sim(camera::makeSimulatedRig({}), s);
+    const auto out = sim.render({}, 0);
+    EXPECT_EQ(out.truth.spurious.size(), 9u);
+    for (const auto& sp : out.truth.spurious) {
+        const Image& img = *out.frames.cameras.at(sp.camera).image;
+        const int x = static_cast<int>(std::lround(sp.pixel.x())), y = static_cast<int>(std::lround(sp.pixel.y()));
+        EXPECT_GT(img.bytes[static_cast<std::size_t>(y) * img.width + x], 40);
+    }
+    EXPECT_NE(truthToJson(out.truth).find("\"spurious\": [{\"camera\""), std::string::npos);
+}
+
+TEST(FrameFolder, TripletsRoundTripAndMissingFilesAreMissingCameras) {
+    test::TempDir dir;
+    ImageSimulatorSettings s;
+    s.sensor.sixteen_bit = true;
+    const ImageSimulator sim(camera::makeSimulatedRig({}), s);
+    auto out = sim.render({placed({0, 0, 900})}, 42);
+    out.frames.cameras.at("right").image.reset();  // right camera gave no frame
+    frame_io::writeTriplet(dir.path(), out.frames);
+    EXPECT_EQ(frame_io::listFrameIndices(dir.path()), std::vector<std::uint64_t>{42});
+    const auto back = frame_io::readTriplet(dir.path(), 42, {"left", "middle", "right"}, {{"left", {2048, 1088}}});
+    EXPECT_EQ(back.cameras.at("left").status, CameraStatus::OK);
+    EXPECT_EQ(back.cameras.at("left").image->format, PixelFormat::Mono16);
+    EXPECT_EQ(back.cameras.at("left").image->bytes, out.frames.cameras.at("left").image->bytes);
+    EXPECT_EQ(back.cameras.at("right").status, CameraStatus::MISSING);
+    EXPECT_NE(back.cameras.at("right").error.find("000042_right.png: no frame"), std::string::npos);
+}
+
+TEST(FrameFolder, BadFilesAreClearErrorsNotCrashes) {
+    test::TempDir dir;
+    dir.write("000001_left.png", "not a png at all");
+    const auto set = frame_io::readTriplet(dir.path(), 1, {"left"});
+    EXPECT_EQ(set.cameras.at("left").status, CameraStatus::MISSING);
+    EXPECT_NE(set.cameras.at("left").error.find("000001_left.png: unreadable image"), std::string::npos)
+        << set.cameras.at("left").error;
+    Image small;
+    small.width = 64;
+    small.height = 32;
+    small.bytes.assign(64 * 32, 7);
+    frame_io::writeImage(dir.path() / "000002_left.png", small);
+    const auto wrong = frame_io::readTriplet(dir.path(), 2, {"left"}, {{"left", {2048, 1088}}});
+    EXPECT_EQ(wrong.cameras.at("left").status, CameraStatus::MISSING);
+    EXPECT_NE(wrong.cameras.at("left").error.find("image is 64x32, the calibration expects 2048x1088"),
+              std::string::npos);
+    EXPECT_THROW(frame_io::listFrameIndices(dir.path() / "absent"), ConfigError);
+}
