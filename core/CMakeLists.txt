@@ -2,7 +2,7 @@
 add_subdirectory(config)
 add_subdirectory(kernel)
 add_subdirectory(simulation)
-foreach(component camera triangulation matching detection image_simulation frame_io tracking)
+foreach(component camera triangulation matching detection image_simulation frame_io tool_identification tracking)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt AND NOT component IN_LIST TRIDENT_SKIP_COMPONENTS)
         add_subdirectory(${component})
     endif()

@@ -14,5 +14,8 @@ using Runner = std::function<int()>;
 
 Runner addPluginsCommand(CLI::App& app);
 Runner addRunCommand(CLI::App& app);
+Runner addTrackCommand(CLI::App& app);
+Runner addSimulateCommand(CLI::App& app);
+Runner addBenchCommand(CLI::App& app);
 
 }  // namespace trident::cli

@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
     auto add = [&](cli::Runner r) { runners[app.get_subcommands({}).back()] = std::move(r); };
     add(cli::addPluginsCommand(app));
     add(cli::addRunCommand(app));
+    add(cli::addTrackCommand(app));
+    add(cli::addSimulateCommand(app));
+    add(cli::addBenchCommand(app));
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

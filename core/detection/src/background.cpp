@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
+#include <iterator>
+#include <utility>
 
 namespace trident::detection {
 namespace {
@@ -42,6 +45,12 @@ void sampleGrid(const Image& image, std::vector<std::uint16_t>& samples) {
     samples.clear();
     if (image.empty()) return;
     const int sx = std::max(1, image.width / 64), sy = std::max(1, image.height / 32);
+    // Prefetch first: the sample rows then arrive in parallel instead of one miss after another.
+    for (int y = sy / 2; y < image.height; y += sy)
+        for (int x = sx / 2; x < image.width; x += std::max(sx, 64 / image.bytesPerPixel()))
+            __builtin_prefetch(image.bytes.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) +
+                                                     static_cast<std::size_t>(x)) *
+                                                        static_cast<std::size_t>(image.bytesPerPixel()));
     for (int y = sy / 2; y < image.height; y += sy)
         for (int x = sx / 2; x < image.width; x += sx)
             samples.push_back(pixelAt(image, static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) +
@@ -82,7 +91,39 @@ void clippedStats(double median, double p16, SumsFn&& sums, double& level, doubl
 
 }  // namespace
 
-BackgroundEstimate estimateFromSamples(std::span<std::uint16_t> s, const DetectionParams& params,
+namespace {
+
+// Sorts the samples: a counting sort when all are < 256, else a two-pass LSD radix sort that uses the
+// vector's second half as scratch (the capacity is kept between frames).
+void sortSamples(std::vector<std::uint16_t>& s) {
+    const std::size_t n = s.size();
+    std::uint16_t top = 0;
+    for (const std::uint16_t v : s) top = std::max(top, v);
+    std::size_t count[256];
+    if (top < 256) {
+        std::fill(std::begin(count), std::end(count), std::size_t{0});
+        for (const std::uint16_t v : s) ++count[v];
+        std::size_t k = 0;
+        for (std::size_t v = 0; v < 256; ++v)
+            for (std::size_t c = count[v]; c > 0; --c) s[k++] = static_cast<std::uint16_t>(v);
+        return;
+    }
+    s.resize(2 * n);
+    std::uint16_t *a = s.data(), *b = s.data() + n;
+    for (const int shift : {0, 8}) {
+        std::fill(std::begin(count), std::end(count), std::size_t{0});
+        for (std::size_t i = 0; i < n; ++i) ++count[(a[i] >> shift) & 0xFFu];
+        std::size_t offset = 0;
+        for (std::size_t& c : count) offset += std::exchange(c, offset);
+        for (std::size_t i = 0; i < n; ++i) b[count[(a[i] >> shift) & 0xFFu]++] = a[i];
+        std::swap(a, b);
+    }
+    s.resize(n);  // two passes: the sorted data is back in the first half
+}
+
+}  // namespace
+
+BackgroundEstimate estimateFromSamples(std::vector<std::uint16_t>& s, const DetectionParams& params,
                                        PixelFormat format) {
     BackgroundEstimate e;
     e.samples = static_cast<int>(s.size());
@@ -90,68 +131,32 @@ BackgroundEstimate estimateFromSamples(std::span<std::uint16_t> s, const Detecti
         e.threshold = params.threshold_mode == ThresholdMode::Absolute ? params.threshold : params.auto_min_contrast;
         return e;
     }
-    const double sat = saturationLevel(params, format);
-    const std::size_t n = s.size(), mid = n / 2, lo = static_cast<std::size_t>(static_cast<double>(n) * 0.1587);
-    std::int64_t bright = 0, saturated = 0;
-    const auto threshold = [&] {
-        e.threshold = params.threshold_mode == ThresholdMode::Absolute
-                          ? params.threshold
-                          : e.level + std::max(params.auto_k * e.sigma, params.auto_min_contrast);
+    sortSamples(s);
+    const std::size_t n = s.size();
+    const auto index = [&](std::int64_t v) {  // first sample >= v
+        return static_cast<std::size_t>(std::lower_bound(s.begin(), s.end(), v) - s.begin());
     };
-    if (format == PixelFormat::Mono8) {
-        // Histogram: the same order statistics and clipped sums, without touching the samples again.
-        std::int64_t hist[256] = {};
-        for (const std::uint16_t v : s) ++hist[std::min<std::uint16_t>(v, 255)];
-        const auto quantile = [&](std::size_t k) {
-            std::size_t acc = 0;
-            for (int v = 0; v < 256; ++v)
-                if ((acc += static_cast<std::size_t>(hist[v])) > k) return static_cast<double>(v);
-            return 255.0;
-        };
-        clippedStats(
-            quantile(mid), quantile(lo),
-            [&](std::int64_t a, std::int64_t b, std::int64_t pivot) {
-                Sums r;
-                for (std::int64_t v = a; v <= std::min<std::int64_t>(b, 255); ++v) {
-                    const std::int64_t d = v - pivot;
-                    r.n += hist[v];
-                    r.s1 += hist[v] * d;
-                    r.s2 += hist[v] * d * d;
-                }
-                return r;
-            },
-            e.level, e.sigma);
-        threshold();
-        for (int v = 0; v < 256; ++v) {
-            bright += v > e.threshold ? hist[v] : 0;
-            saturated += v >= sat ? hist[v] : 0;
-        }
-    } else {
-        const auto mid_it = s.begin() + static_cast<std::ptrdiff_t>(mid);
-        std::nth_element(s.begin(), mid_it, s.end());
-        const double median = *mid_it;
-        const auto lo_it = s.begin() + static_cast<std::ptrdiff_t>(lo);
-        std::nth_element(s.begin(), lo_it, mid_it);
-        clippedStats(
-            median, *lo_it,
-            [&](std::int64_t a, std::int64_t b, std::int64_t pivot) {
-                Sums r;  // branch-free: the clip edges are unpredictable
-                for (const std::uint16_t v : s) {
-                    const std::int64_t in = v >= a && v <= b, d = in * (v - pivot);
-                    r.n += in;
-                    r.s1 += d;
-                    r.s2 += d * d;
-                }
-                return r;
-            },
-            e.level, e.sigma);
-        threshold();
-        for (const std::uint16_t v : s) {
-            bright += v > e.threshold;
-            saturated += v >= sat;
-        }
-    }
-    e.bright_fraction = static_cast<double>(bright) / static_cast<double>(n);
+    clippedStats(
+        s[n / 2], s[static_cast<std::size_t>(static_cast<double>(n) * 0.1587)],
+        [&](std::int64_t a, std::int64_t b, std::int64_t pivot) {
+            Sums r;
+            const std::size_t end = index(b + 1);
+            for (std::size_t k = index(a); k < end; ++k) {
+                const std::int64_t d = s[k] - pivot;
+                ++r.n;
+                r.s1 += d;
+                r.s2 += d * d;
+            }
+            return r;
+        },
+        e.level, e.sigma);
+    e.threshold = params.threshold_mode == ThresholdMode::Absolute
+                      ? params.threshold
+                      : e.level + std::max(params.auto_k * e.sigma, params.auto_min_contrast);
+    const double sat = saturationLevel(params, format);
+    const std::size_t above = n - index(static_cast<std::int64_t>(std::min(std::floor(e.threshold), 65536.0)) + 1);
+    const std::size_t saturated = n - index(static_cast<std::int64_t>(std::min(std::ceil(sat), 65536.0)));
+    e.bright_fraction = static_cast<double>(above) / static_cast<double>(n);
     e.saturated_fraction = static_cast<double>(saturated) / static_cast<double>(n);
     const double max_background = params.max_background > 0.0 ? params.max_background : 0.5 * sat;
     e.saturated = e.bright_fraction > params.max_bright_fraction ||

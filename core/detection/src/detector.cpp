@@ -22,6 +22,7 @@ struct DetectorWorkspace {
     std::uint16_t gen = 0;
     int w = 0, h = 0;
     std::vector<std::uint32_t> stack;     // packed x | y << 16
+    std::vector<std::size_t> pending;     // bright pixels found by the scan, not yet grown
     std::vector<std::uint16_t> samples;   // background estimate
 
     void beginFrame(int width, int height) {
@@ -44,8 +45,8 @@ namespace {
 using detail::DetectorWorkspace;
 
 #if defined(__SSE2__)
-// Per pixel type: "above threshold" as a saturating subtraction (non-zero lane <=> v > t), and the
-// lanes' bit mask (pixel j <-> bit j << kShift).
+// Per pixel type: "above threshold" as a saturating subtraction (non-zero lane <=> v > t), the lanes'
+// bit mask (pixel j <-> bit j << kShift), and the block pre-test constant (see forEachBright).
 template <class P>
 struct Simd;
 template <>
@@ -57,6 +58,7 @@ struct Simd<std::uint8_t> {
     static unsigned bits(__m128i a) {
         return ~static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(a, _mm_setzero_si128()))) & 0xFFFFu;
     }
+    static __m128i pretest(unsigned t) { return splat(t); }  // exact for bytes
 };
 template <>
 struct Simd<std::uint16_t> {
@@ -67,31 +69,45 @@ struct Simd<std::uint16_t> {
     static unsigned bits(__m128i a) {
         return ~static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi16(a, _mm_setzero_si128()))) & 0x5555u;
     }
+    // A lane v > t has a high byte >= t >> 8, and the bytewise maximum keeps the largest high byte
+    // (little-endian: odd bytes): pass when some high byte > (t >> 8) - 1; low bytes never pass.
+    // With t < 256 only all-zero blocks are skipped.
+    static __m128i pretest(unsigned t) {
+        const unsigned hb = t >> 8;
+        return hb == 0 ? _mm_setzero_si128() : _mm_set1_epi16(static_cast<short>(((hb - 1) << 8) | 0xFFu));
+    }
 };
+
+inline bool anySet(__m128i a) { return _mm_movemask_epi8(_mm_cmpeq_epi8(a, _mm_setzero_si128())) != 0xFFFF; }
 #endif
 
 // Calls on(i) for each i in [0, n) with p[i] > t, in increasing order, until on() returns false.
-// 64 bytes are tested at a time; only a block holding a bright pixel descends to per-pixel work.
+// Blocks of 256 bytes are reduced by a bytewise maximum and pre-tested once (exact for Mono8,
+// conservative for Mono16); only a block that passes descends to 16-byte vectors and then to pixels.
 template <class P, class F>
 bool forEachBright(const P* p, std::size_t n, unsigned t, F&& on) {
     std::size_t i = 0;
 #if defined(__SSE2__)
     using S = Simd<P>;
-    constexpr std::size_t V = S::kLanes;
-    const __m128i tv = S::splat(t);
-    for (; i + 4 * V <= n; i += 4 * V) {
-        const P* q = p + i;
-        const __m128i a0 = S::above(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q)), tv);
-        const __m128i a1 = S::above(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q + V)), tv);
-        const __m128i a2 = S::above(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q + 2 * V)), tv);
-        const __m128i a3 = S::above(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q + 3 * V)), tv);
-        const __m128i any = _mm_or_si128(_mm_or_si128(a0, a1), _mm_or_si128(a2, a3));
-        if (_mm_movemask_epi8(_mm_cmpeq_epi8(any, _mm_setzero_si128())) == 0xFFFF) continue;
-        const __m128i lanes[4] = {a0, a1, a2, a3};
+    constexpr std::size_t V = S::kLanes, kBlock = 16 * V;
+    const __m128i tv = S::splat(t), pre = S::pretest(t);
+    const auto load = [p](std::size_t k) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + k)); };
+    const auto vector = [&](std::size_t k) {
+        for (unsigned m = S::bits(S::above(load(k), tv)); m != 0; m &= m - 1)
+            if (!on(k + (static_cast<std::size_t>(std::countr_zero(m)) >> S::kShift))) return false;
+        return true;
+    };
+    for (; i + kBlock <= n; i += kBlock) {
+        __m128i m[4];
         for (std::size_t k = 0; k < 4; ++k)
-            for (unsigned m = S::bits(lanes[k]); m != 0; m &= m - 1)
-                if (!on(i + k * V + (static_cast<std::size_t>(std::countr_zero(m)) >> S::kShift))) return false;
+            m[k] = _mm_max_epu8(_mm_max_epu8(load(i + 4 * k * V), load(i + (4 * k + 1) * V)),
+                                _mm_max_epu8(load(i + (4 * k + 2) * V), load(i + (4 * k + 3) * V)));
+        if (!anySet(_mm_subs_epu8(_mm_max_epu8(_mm_max_epu8(m[0], m[1]), _mm_max_epu8(m[2], m[3])), pre))) continue;
+        for (std::size_t k = 0; k < kBlock; k += V)
+            if (!vector(i + k)) return false;
     }
+    for (; i + V <= n; i += V)
+        if (!vector(i)) return false;
 #endif
     for (; i < n; ++i)
         if (p[i] > t && !on(i)) return false;
@@ -142,10 +158,27 @@ public:
                                                  static_cast<double>(h_));
     }
 
+    // The frame is scanned in chunks of kLagRows rows; the seeds found in one chunk are grown after
+    // the next chunk is scanned, so that growth reads rows the scan has just brought into cache, and
+    // their mark lines were prefetched when the scan found them (this matters for frames in DRAM).
     void fullScan() {
         if (nothingBright()) return;
-        forEachBright(img_, static_cast<std::size_t>(w_) * static_cast<std::size_t>(h_), t_,
-                      [this](std::size_t i) { return seed(i); });
+        constexpr std::size_t kLagRows = 32;
+        const std::size_t n = static_cast<std::size_t>(w_) * static_cast<std::size_t>(h_);
+        const std::size_t chunk = kLagRows * static_cast<std::size_t>(w_);
+        auto& pending = ws_.pending;
+        pending.clear();
+        for (std::size_t c0 = 0; c0 < n; c0 += chunk) {
+            const std::size_t older = pending.size();
+            forEachBright(img_ + c0, std::min(chunk, n - c0), t_, [&](std::size_t k) {
+                __builtin_prefetch(ws_.mark.data() + c0 + k, 1);
+                pending.push_back(c0 + k);
+                return true;
+            });
+            if (!growPending(older)) return;
+            pending.erase(pending.begin(), pending.begin() + static_cast<std::ptrdiff_t>(older));
+        }
+        growPending(pending.size());
     }
 
     void windows(std::span<const Eigen::Vector2d> predictions) {
@@ -157,18 +190,27 @@ public:
             for (int y = win.y0; y <= win.y1; ++y) {
                 const std::size_t row = static_cast<std::size_t>(y) * W + static_cast<std::size_t>(win.x0);
                 if (!forEachBright(img_ + row, static_cast<std::size_t>(win.x1 - win.x0 + 1), t_,
-                                   [this, row](std::size_t k) { return seed(row + k); }))
+                                   [this, row](std::size_t k) {
+                                       return ws_.mark[row + k] == ws_.gen || seed(row + k);
+                                   }))
                     return;
             }
         }
     }
 
 private:
+    bool growPending(std::size_t count) {
+        for (std::size_t k = 0; k < count; ++k) {
+            const std::size_t i = ws_.pending[k];
+            if (ws_.mark[i] != ws_.gen && !seed(i)) return false;  // most were claimed by a growth
+        }
+        return true;
+    }
+
     bool nothingBright() const { return threshold_ >= (sizeof(P) == 1 ? 255.0 : 65535.0); }
 
-    // A bright pixel found by the scan; grows its region unless already visited. False stops the scan.
+    // An unclaimed bright pixel: grows its region and applies the rules. False stops the scan.
     bool seed(std::size_t i) {
-        if (ws_.mark[i] == ws_.gen) return true;
         const int y = static_cast<int>(i / static_cast<std::size_t>(w_));
         const int x = static_cast<int>(i - static_cast<std::size_t>(y) * static_cast<std::size_t>(w_));
         Moments m;

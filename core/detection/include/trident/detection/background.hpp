@@ -1,7 +1,6 @@
 #pragma once
 // Robust per-frame background level, read noise and threshold from a sparse sample of pixels.
 #include <cstdint>
-#include <span>
 #include <vector>
 
 #include "trident/detection/blob.hpp"
@@ -21,8 +20,9 @@ struct BackgroundEstimate {
 // About 2000 pixels on a regular grid over the frame (the same samples every call).
 void sampleGrid(const Image& image, std::vector<std::uint16_t>& samples);
 
-// Statistics of the samples (reordered in place) and the threshold for `params`.
-BackgroundEstimate estimateFromSamples(std::span<std::uint16_t> samples, const DetectionParams& params,
+// Statistics of the samples and the threshold for `params`. Sorts `samples` in place (radix sort,
+// using spare capacity as scratch: no allocation once the vector has grown).
+BackgroundEstimate estimateFromSamples(std::vector<std::uint16_t>& samples, const DetectionParams& params,
                                        PixelFormat format);
 
 // Local background of a blob: mean of the pixels <= threshold on the 1-px outline of `bbox` grown by
