@@ -1,2 +1,2 @@
 trident_add_plugin(simulated_tracker simulated_tracker.cpp)
-target_link_libraries(simulated_tracker PRIVATE trident_simulation)
+target_link_libraries(simulated_tracker PRIVATE trident_simulation trident_image_simulation trident_config)

@@ -20,7 +20,7 @@ std::vector<ToolDefinition> tools() {
     return {probe, ref};
 }
 
-PluginConfig params(const std::string& json) { return {json, "site.json", "/tracker/params", {}}; }
+PluginConfig params(const std::string& json) { return {json, "site.json", "/tracker/params", {}, {}}; }
 
 const char* kParams = R"({
   "rate_hz": 100, "realtime": false, "seed": 11,

@@ -114,7 +114,10 @@ int benchTracking(const std::string& dir, const std::string& cal, const std::vec
         rig = scene.rig;
         tools = scene.tools;
         const simulation::ImageSimulator sim(scene.rig, scene.image);
-        for (std::uint64_t i = 0; i < 8; ++i) frames.push_back(sim.render(scene.placed(i), i).frames);
+        // Consecutive frames of the pivoting motion, played forwards then backwards: no jumps, so
+        // the ROI mode sees the motion it is made for.
+        for (std::uint64_t i = 0; i < 16; ++i) frames.push_back(sim.render(scene.placed(i), i).frames);
+        for (std::size_t i = frames.size() - 1; i-- > 1;) frames.push_back(frames[i]);
         source = "simulated: 2 tools (7 LEDs), 3 spurious blobs per camera, 2048x1088 8-bit";
     }
     // The floor: reading the three frames once.

@@ -43,7 +43,10 @@ double ringMean(const P* img, int w, int h, const BBox& b, int ring, double thre
 
 void sampleGrid(const Image& image, std::vector<std::uint16_t>& samples) {
     samples.clear();
-    if (image.empty()) return;
+    if (image.empty() || image.bytes.size() < static_cast<std::size_t>(image.width) *
+                                                  static_cast<std::size_t>(image.height) *
+                                                  static_cast<std::size_t>(image.bytesPerPixel()))
+        return;
     const int sx = std::max(1, image.width / 64), sy = std::max(1, image.height / 32);
     // Prefetch first: the sample rows then arrive in parallel instead of one miss after another.
     for (int y = sy / 2; y < image.height; y += sy)

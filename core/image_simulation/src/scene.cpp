@@ -85,7 +85,7 @@ Scene readScene(const config::JsonReader& root, const std::filesystem::path& bas
         // The motions in the simulated_tracker's format, read by its parser.
         config::Json params = {{"realtime", false}, {"rate_hz", s.image.rate_hz}};
         params["motions"] = root.has("motions") ? root.node().at("motions") : config::Json::array();
-        PluginConfig pc{params.dump(), root.source(), root.pointer(), base_dir};
+        PluginConfig pc{params.dump(), root.source(), root.pointer(), base_dir, s.tools};
         s.motion = parsePoseSimulatorSettings(pc, s.tools);
     }
     if (auto led = root.optionalChild("led")) {

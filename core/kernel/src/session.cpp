@@ -46,6 +46,15 @@ TrackerOpenResult Session::openTracker() {
     try {
         auto tracker = registry_.createTracker(spec.plugin);
         tracker->configure(spec.config, site_.tools);
+        if (tracker->needsFrameSource()) {
+            if (!site_.frame_source) {
+                throw ConfigError(site_.file.string() + ": /frame_source",
+                                  "tracker plugin '" + spec.plugin + "' needs a frame source; the site configures none");
+            }
+            auto source = registry_.createFrameSource(site_.frame_source->plugin);
+            source->configure(site_.frame_source->config);
+            tracker->attachFrameSource(std::move(source));
+        }
         result.tracker = std::move(tracker);
     } catch (const ConfigError& e) {
         result.error = "tracker plugin '" + spec.plugin + "' rejected its configuration: " + e.what();

@@ -24,6 +24,8 @@ struct Candidate {
     int used = 0;
     RigidFit fit;
     double noise_fre = 0.0;  // FRE quantile from noise alone
+    int probed_marker = -1;  // >= 0: completed by the hidden-marker probe (this marker's point)
+    double probe_distance = 0.0;
 };
 
 struct SearchOutcome {
@@ -81,6 +83,7 @@ public:
 
     SearchOutcome run() {
         recurse(0, 0);
+        if (!out_.truncated && hidden_allowed_ > 0 && o_.hidden_marker_probe_mm > 0.0) extendByProbe();
         return std::move(out_);
     }
 
@@ -155,6 +158,56 @@ private:
             return;
         }
         out_.candidates.push_back(std::move(c));
+    }
+
+    // A marker that the distance test left out may still be seen, displaced (bent template, knocked
+    // marker) or just beyond the tolerance: for every assignment with a hidden marker, the nearest
+    // point within hidden_marker_probe_mm of where the fit puts that marker completes it into an
+    // all-marker assignment, judged by its FRE like any other.
+    void extendByProbe() {
+        std::set<std::vector<int>> full;
+        for (const auto& c : out_.candidates)
+            if (c.used == static_cast<int>(n_)) full.insert(c.assign);
+        const std::size_t partial_count = out_.candidates.size();
+        for (std::size_t k = 0; k < partial_count && !out_.truncated; ++k) {
+            const Candidate& c = out_.candidates[k];
+            if (c.used == static_cast<int>(n_)) continue;
+            std::size_t hidden = 0;
+            while (hidden < n_ && c.assign[hidden] >= 0) ++hidden;
+            const Eigen::Vector3d x = c.fit.transform * tool_.markers[hidden];
+            int found = -1;
+            double best = o_.hidden_marker_probe_mm;
+            for (std::size_t q = 0; q < pts_.size(); ++q) {
+                const Pt& pq = pts_[q];
+                bool ok = true;
+                for (int a : c.assign)
+                    if (a >= 0 && (a == static_cast<int>(q) || (pq.group >= 0 && pq.group == pts_[static_cast<std::size_t>(a)].group)))
+                        ok = false;
+                if (!ok) continue;
+                const double d = (pq.p - x).norm();
+                if (d <= best) {
+                    best = d;
+                    found = static_cast<int>(q);
+                }
+            }
+            if (found < 0) continue;
+            std::vector<int> assign = c.assign;
+            assign[hidden] = found;
+            if (!full.insert(assign).second) continue;
+            Candidate e;
+            e.assign = std::move(assign);
+            e.used = static_cast<int>(n_);
+            e.fit = fitAssignment(tool_, pts_, e.assign, o_, &e.noise_fre);
+            if (!e.fit.valid) continue;
+            e.probed_marker = static_cast<int>(hidden);
+            e.probe_distance = best;
+            if (out_.candidates.size() >= o_.max_candidates) {
+                truncate("more than " + std::to_string(o_.max_candidates) + " assignments fit the distances among " +
+                         std::to_string(pts_.size()) + " points");
+                return;
+            }
+            out_.candidates.push_back(std::move(e));
+        }
     }
 
     const ToolDefinition& tool_;
@@ -241,32 +294,6 @@ std::string worstResidual(const ToolResult& r) {
            std::to_string(worst);
 }
 
-// Nearest free point to where the fit puts the hidden marker, within the probe radius.
-int probeHidden(const ToolDefinition& tool, const std::vector<Pt>& pts, const Candidate& best, std::size_t hidden,
-                const Claims& claims, double radius, double* distance) {
-    if (!(radius > 0.0)) return -1;
-    const Eigen::Vector3d x = best.fit.transform * tool.markers[hidden];
-    std::set<int> own_groups;
-    for (int a : best.assign)
-        if (a >= 0 && pts[static_cast<std::size_t>(a)].group >= 0) own_groups.insert(pts[static_cast<std::size_t>(a)].group);
-    int found = -1;
-    double best_d = radius;
-    for (std::size_t q = 0; q < pts.size(); ++q) {
-        const int qi = static_cast<int>(q);
-        if (claims.points.count(qi) || std::find(best.assign.begin(), best.assign.end(), qi) != best.assign.end())
-            continue;
-        const int g = pts[q].group;
-        if (g >= 0 && (claims.groups.count(g) || own_groups.count(g))) continue;
-        const double d = (pts[q].p - x).norm();
-        if (d <= best_d) {
-            best_d = d;
-            found = qi;
-        }
-    }
-    if (distance) *distance = best_d;
-    return found;
-}
-
 struct ToolState {
     SearchOutcome search;
     bool resolved = false;
@@ -314,11 +341,19 @@ ToolResult decide(const ToolDefinition& tool, const std::vector<Pt>& pts, const 
         return r;
     }
 
+    const std::string probed =
+        best.probed_marker >= 0
+            ? "marker " + std::to_string(best.probed_marker) + " seen " + fmt(best.probe_distance) +
+                  " mm from where the other markers put it (point " +
+                  std::to_string(pts[static_cast<std::size_t>(best.assign[static_cast<std::size_t>(best.probed_marker)])].index) +
+                  ")"
+            : std::string();
     if (best.fit.fre_mm > tool.max_fre_mm) {
         r.status = ToolStatus::BAD_FIT;
         fillPosed(r, tool, pts, best.assign, best.fit);
         r.message = "FRE " + fmt(best.fit.fre_mm) + " mm over the limit " + fmt(tool.max_fre_mm) + " mm with " +
-                    std::to_string(r.markers_used) + " of " + std::to_string(n) + " markers, " + worstResidual(r);
+                    std::to_string(r.markers_used) + " of " + std::to_string(n) + " markers, " + worstResidual(r) +
+                    (probed.empty() ? "" : "; " + probed + ": template deformed, marker displaced, or a reflection");
         claims.claim(best.assign, pts);
         return r;
     }
@@ -345,38 +380,14 @@ ToolResult decide(const ToolDefinition& tool, const std::vector<Pt>& pts, const 
     if (best.used == static_cast<int>(n)) {
         r.status = ToolStatus::OK;
         fillPosed(r, tool, pts, best.assign, best.fit);
-        r.message = std::to_string(n) + " of " + std::to_string(n) + " markers, FRE " + fmt(best.fit.fre_mm) + " mm" + limit;
+        r.message = std::to_string(n) + " of " + std::to_string(n) + " markers, FRE " + fmt(best.fit.fre_mm) + " mm" +
+                    limit + (probed.empty() ? "" : "; " + probed);
         claims.claim(best.assign, pts);
         return r;
     }
 
-    // One marker hidden: is it seen, displaced, near where the fit puts it?
     std::size_t hidden = 0;
     while (hidden < n && best.assign[hidden] >= 0) ++hidden;
-    double dist = 0.0;
-    const int probe = probeHidden(tool, pts, best, hidden, claims, o.hidden_marker_probe_mm, &dist);
-    if (probe >= 0) {
-        std::vector<int> full = best.assign;
-        full[hidden] = probe;
-        const RigidFit fit = fitAssignment(tool, pts, full, o, nullptr);
-        if (fit.valid) {
-            fillPosed(r, tool, pts, full, fit);
-            const std::string seen = "marker " + std::to_string(hidden) + " seen " + fmt(dist) +
-                                     " mm from where the other markers put it (point " +
-                                     std::to_string(pts[static_cast<std::size_t>(probe)].index) + ")";
-            if (fit.fre_mm > tool.max_fre_mm) {
-                r.status = ToolStatus::BAD_FIT;
-                r.message = "FRE " + fmt(fit.fre_mm) + " mm over the limit " + fmt(tool.max_fre_mm) + " mm: " + seen +
-                            " (template deformed, marker displaced, or a reflection), " + worstResidual(r);
-            } else {
-                r.status = ToolStatus::OK;
-                r.message = std::to_string(n) + " of " + std::to_string(n) + " markers, FRE " + fmt(fit.fre_mm) +
-                            " mm" + limit + "; " + seen;
-            }
-            claims.claim(full, pts);
-            return r;
-        }
-    }
     r.status = ToolStatus::PARTIALLY_VISIBLE;
     fillPosed(r, tool, pts, best.assign, best.fit);
     r.message = std::to_string(n - 1) + " of " + std::to_string(n) + " markers (marker " + std::to_string(hidden) +

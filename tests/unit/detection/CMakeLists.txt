@@ -1,5 +1,6 @@
 trident_add_test(detection_test LABEL unit
     SOURCES detector_test.cpp rejection_test.cpp roi_test.cpp bad_input_test.cpp opencv_baseline_test.cpp
+        allocation_test.cpp
     LIBS trident_detection trident_detection_opencv)
 
 # Benchmark (not a test): bin/detection_bench.

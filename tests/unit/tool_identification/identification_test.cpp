@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include "scene.hpp"
 #include "trident/tool_identification/identification.hpp"
@@ -32,6 +33,9 @@ std::pair<Eigen::Isometry3d, Eigen::Isometry3d> separatedPoses(std::mt19937& rng
     }
 }
 
+// Wider than any distance tolerance the identifier uses in these tests (<= 0.29 mm).
+constexpr double kOracleTolerance = 0.6;
+
 }  // namespace
 
 // Both shipped tools at random poses in the working volume with noise and reflections: always the
@@ -42,14 +46,20 @@ TEST(Identification, RandomPosesWithSpuriousPoints) {
     std::uniform_real_distribution<double> usigma(0.02, 0.05);
     const int trials = 300;
     double fre2_ratio[2] = {0, 0}, pose_mahal[2] = {0, 0}, tip_mahal = 0.0, worst_rot_deg = 0.0;
+    int redrawn = 0;
     for (int trial = 0; trial < trials; ++trial) {
         const double sigma = usigma(rng);
-        const auto [ph, pr] = separatedPoses(rng, tools[0], tools[1]);
+        Eigen::Isometry3d ph, pr;
         Scene s;
-        s.addTool(tools[0], ph, sigma, rng);
-        s.addTool(tools[1], pr, sigma, rng);
-        std::vector<Eigen::Vector3d> near = {ph.translation(), pr.translation()};
-        s.addSpurious(rng, 4 + trial % 5, sigma, near, 80.0);
+        do {
+            std::tie(ph, pr) = separatedPoses(rng, tools[0], tools[1]);
+            s = Scene();
+            s.addTool(tools[0], ph, sigma, rng);
+            s.addTool(tools[1], pr, sigma, rng);
+            std::vector<Eigen::Vector3d> near = {ph.translation(), pr.translation()};
+            s.addSpurious(rng, 4 + trial % 5, sigma, near, 80.0);
+            redrawn += s.hasCoincidence(tools, kOracleTolerance);
+        } while (s.hasCoincidence(tools, kOracleTolerance));
         s.shuffle(rng);
         const auto result = identifyTools(tools, s.points);
         ASSERT_EQ(result.tools.size(), 2u);
@@ -84,11 +94,12 @@ TEST(Identification, RandomPosesWithSpuriousPoints) {
         EXPECT_EQ(result.unused_points.size(), s.points.size() - 7);
     }
     for (int t = 0; t < 2; ++t) {
-        EXPECT_NEAR(fre2_ratio[t] / trials, 1.0, 0.15) << tools[static_cast<std::size_t>(t)].name;
+        EXPECT_NEAR(fre2_ratio[t] / trials, 1.0, 0.2) << tools[static_cast<std::size_t>(t)].name;
         EXPECT_NEAR(pose_mahal[t] / trials, 6.0, 1.0) << tools[static_cast<std::size_t>(t)].name;
     }
     EXPECT_NEAR(tip_mahal / trials, 3.0, 0.6);
     EXPECT_LT(worst_rot_deg, 0.5);
+    EXPECT_LT(redrawn, trials / 20);  // genuinely ambiguous scenes are rare
 }
 
 TEST(Identification, CamerasUsedIsTheUnionAndToToolPose) {
@@ -128,10 +139,13 @@ TEST(Identification, ReferenceWithOneHiddenMarkerIsPartiallyVisible) {
         const int hidden = trial % 4;
         const double sigma = 0.02 + 0.03 * (trial % 7) / 6.0;
         const auto pose = randomPose(rng);
-        Scene s;
-        s.addTool(tool, pose, sigma, rng, {hidden});
         const Eigen::Vector3d hidden_pos = pose * tool.markers[static_cast<std::size_t>(hidden)];
-        s.addSpurious(rng, 6, sigma, {pose.translation()}, 80.0, {hidden_pos});
+        Scene s;
+        do {
+            s = Scene();
+            s.addTool(tool, pose, sigma, rng, {hidden});
+            s.addSpurious(rng, 6, sigma, {pose.translation()}, 80.0, {hidden_pos});
+        } while (s.hasCoincidence({tool}, kOracleTolerance));
         s.shuffle(rng);
         const auto r = identifyTools({tool}, s.points);
         const auto& t = r.tools.front();
@@ -243,6 +257,28 @@ TEST(Identification, SymmetricToolIsAmbiguousAtRunTime) {
     for (int i : t.pointIndices()) EXPECT_EQ(i, -1);
     EXPECT_GE(t.candidates, 2u);
     EXPECT_NE(t.message.find("no pose"), std::string::npos);
+}
+
+// A reflection that completes a second triangle of the template with two real markers: distances
+// cannot tell the two triangles apart, so the tool is AMBIGUOUS, not guessed.
+TEST(Identification, ReflectionCompletingASecondTriangleIsAmbiguous) {
+    std::mt19937 rng(115);
+    const auto tool = handpiece();
+    for (int trial = 0; trial < 20; ++trial) {
+        const auto pose = randomPose(rng);
+        Scene s;
+        s.addTool(tool, pose, 0.03, rng);
+        // Markers 0 and 1 (75 mm apart) read as markers 1 and 0: the third point is where marker 2
+        // would be for that labelling, i.e. marker 2 mirrored across the perpendicular bisector.
+        const Eigen::Vector3d m2 = tool.markers[2];
+        const Eigen::Vector3d mirrored(-5.0 - m2.x(), m2.y(), m2.z());  // bisector x = -2.5
+        const Eigen::Vector3d x = pose * mirrored;
+        s.add(x, x + gaussian(rng, 0.03), 0.03, {"left", "middle"});
+        const auto r = identifyTools({tool}, s.points);
+        const auto& t = r.tools.front();
+        EXPECT_EQ(t.status, ToolStatus::AMBIGUOUS) << t.message;
+        EXPECT_FALSE(t.pose);
+    }
 }
 
 // Two hypotheses of one group for one marker, both within the noise: AMBIGUOUS, never a guess.

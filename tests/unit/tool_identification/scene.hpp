@@ -63,9 +63,10 @@ struct Scene {
     std::vector<MeasuredPoint> points;
     std::vector<std::vector<int>> truth;         // per tool, per marker: point index or -1 (not in scene)
     std::vector<Eigen::Vector3d> true_positions;  // noise-free positions of every point added (by index)
+    std::vector<int> owner;                       // per point: tool (order of addTool) or -1
 
     int add(const Eigen::Vector3d& truth_pos, const Eigen::Vector3d& measured, double sigma,
-            std::vector<std::string> cams = {"left", "middle", "right"}, int group = -1) {
+            std::vector<std::string> cams = {"left", "middle", "right"}, int group = -1, int tool = -1) {
         MeasuredPoint m;
         m.index = static_cast<int>(points.size()) * 7 + 3;  // caller ids need not be positions
         m.position = measured;
@@ -74,6 +75,7 @@ struct Scene {
         m.hypothesis_group = group;
         points.push_back(m);
         true_positions.push_back(truth_pos);
+        owner.push_back(tool);
         return m.index;
     }
 
@@ -84,7 +86,8 @@ struct Scene {
         for (std::size_t i = 0; i < tool.markers.size(); ++i) {
             if (std::find(hidden.begin(), hidden.end(), static_cast<int>(i)) != hidden.end()) continue;
             const Eigen::Vector3d x = pose * tool.markers[i];
-            ids[i] = add(x, x + gaussian(rng, sigma), sigma);
+            ids[i] = add(x, x + gaussian(rng, sigma), sigma, {"left", "middle", "right"}, -1,
+                         static_cast<int>(truth.size()));
         }
         truth.push_back(ids);
     }
@@ -118,8 +121,45 @@ struct Scene {
         std::iota(order.begin(), order.end(), 0);
         std::shuffle(order.begin(), order.end(), rng);
         std::vector<MeasuredPoint> p;
-        for (auto i : order) p.push_back(points[i]);
+        std::vector<Eigen::Vector3d> t;
+        std::vector<int> o;
+        for (auto i : order) {
+            p.push_back(points[i]);
+            t.push_back(true_positions[i]);
+            o.push_back(owner[i]);
+        }
         points = std::move(p);
+        true_positions = std::move(t);
+        owner = std::move(o);
+    }
+
+    // The test oracle for genuine ambiguity: true if three measured points that are not all
+    // markers of one tool have the distances of some ordered marker triangle of one of `tools`
+    // within `tol` (mm). Such a scene holds a second triangle of a template that distances alone
+    // cannot tell from the real one; the identifier must say AMBIGUOUS there, so tests that
+    // demand the right answer every time draw scenes without one.
+    bool hasCoincidence(const std::vector<ToolDefinition>& tools, double tol) const {
+        const std::size_t n = points.size();
+        auto d = [&](std::size_t a, std::size_t b) { return (points[a].position - points[b].position).norm(); };
+        for (std::size_t a = 0; a < n; ++a)
+            for (std::size_t b = a + 1; b < n; ++b)
+                for (std::size_t c = b + 1; c < n; ++c) {
+                    if (owner[a] >= 0 && owner[a] == owner[b] && owner[b] == owner[c]) continue;
+                    const double dab = d(a, b), dac = d(a, c), dbc = d(b, c);
+                    for (const auto& t : tools) {
+                        const std::size_t m = t.markers.size();
+                        for (std::size_t i = 0; i < m; ++i)
+                            for (std::size_t j = 0; j < m; ++j)
+                                for (std::size_t k = 0; k < m; ++k) {
+                                    if (i == j || i == k || j == k) continue;
+                                    if (std::abs(dab - (t.markers[i] - t.markers[j]).norm()) <= tol &&
+                                        std::abs(dac - (t.markers[i] - t.markers[k]).norm()) <= tol &&
+                                        std::abs(dbc - (t.markers[j] - t.markers[k]).norm()) <= tol)
+                                        return true;
+                                }
+                    }
+                }
+        return false;
     }
 };
 

@@ -2,6 +2,9 @@
 // What the shell hands a plugin object when it configures it.
 #include <filesystem>
 #include <string>
+#include <vector>
+
+#include "trident/sdk/tool.hpp"
 
 namespace trident {
 
@@ -14,6 +17,8 @@ struct PluginConfig {
     std::string pointer;
     // Folder against which relative paths in the parameters are resolved.
     std::filesystem::path base_dir;
+    // The site's tool definitions (a simulator renders them; a tracker identifies them).
+    std::vector<ToolDefinition> tools;
 
     // "site.json: /tracker/params", or with a child key appended.
     std::string where(const std::string& key = "") const {

@@ -2,12 +2,14 @@
 // Tracker device interface: a source of tool poses with status and quality.
 #include <chrono>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "trident/sdk/config.hpp"
 #include "trident/sdk/frames.hpp"
+#include "trident/sdk/image.hpp"
 #include "trident/sdk/status.hpp"
 #include "trident/sdk/time.hpp"
 #include "trident/sdk/tool.hpp"
@@ -42,6 +44,11 @@ public:
     virtual std::optional<TrackingFrame> nextFrame(std::chrono::milliseconds timeout) = 0;
     // Nominal frame rate, Hz (0 when unknown).
     virtual double nominalRateHz() const = 0;
+
+    // A tracker that computes poses from camera images takes its frames from a frame source the
+    // shell creates from the site's "frame_source" and attaches after configure(), before start().
+    virtual bool needsFrameSource() const { return false; }
+    virtual void attachFrameSource(std::shared_ptr<FrameSource> /*source*/) {}
 };
 
 }  // namespace trident

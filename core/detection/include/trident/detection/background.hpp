@@ -17,7 +17,8 @@ struct BackgroundEstimate {
     bool saturated = false;           // a fraction > max_bright_fraction, or level > max_background
 };
 
-// About 2000 pixels on a regular grid over the frame (the same samples every call).
+// About 2000 pixels on a regular grid over the frame (the same samples every call); none when the
+// image is empty or has fewer bytes than its size needs.
 void sampleGrid(const Image& image, std::vector<std::uint16_t>& samples);
 
 // Statistics of the samples and the threshold for `params`. Sorts `samples` in place (radix sort,

@@ -16,7 +16,9 @@ struct DetectorWorkspace;
 
 // Holds the reusable buffers (visited marks with a generation counter, growth stack, samples), so
 // that steady-state detection does not allocate. Mono8 and Mono16 share one templated code path.
-// Not thread-safe: use one Detector per camera / thread.
+// The full scan tests 256-byte blocks against the threshold with SSE2 (one max-reduction and compare)
+// and descends to pixels only where a block holds a bright pixel; its cost is close to reading the
+// frame once. Not thread-safe: use one Detector per camera / thread.
 class Detector {
 public:
     explicit Detector(DetectionParams params = {});

@@ -26,7 +26,7 @@ struct RejectCounts {
 struct DetectionResult {
     DetectionStatus status = DetectionStatus::NO_BLOBS;
     std::string message;       // human-readable, e.g. "7 blobs (3 rejected: 2 too small, 1 elongated)"
-    std::vector<Blob> blobs;   // full scan: raster order of each blob's first pixel
+    std::vector<Blob> blobs;   // full scan: raster order of each blob's first pixel; ROI: by window
     RejectCounts rejected;
     double threshold = 0.0;    // DN used (bright: value > threshold)
     double background = 0.0;   // estimated background level, DN

@@ -28,6 +28,7 @@ struct SiteConfig {
     std::vector<std::filesystem::path> plugin_dirs;  // searched after the bundled folder
     LoadPolicy policy;
     std::optional<DeviceSpec> tracker;
+    std::optional<DeviceSpec> frame_source;  // for trackers that need camera frames
     std::vector<ToolDefinition> tools;
     std::optional<std::filesystem::path> calibration;
     LogSettings log;

@@ -11,6 +11,15 @@
 // every tool MISSING, with the reason), max_search_steps point tests and max_candidates
 // assignments per tool (exceeded: the tool is not reported as valid, with the reason).
 //
+// Hidden-marker probe: for every assignment with a hidden marker, the nearest point within
+// hidden_marker_probe_mm of where its fit puts that marker (no point twice, groups respected)
+// completes it into an all-marker assignment. This recovers a marker that the distance test left
+// out by noise, and turns a marker that is seen but displaced (a bent template, a knocked marker)
+// into an all-marker fit whose FRE then says BAD_FIT, instead of a PARTIALLY_VISIBLE pose from a
+// damaged tool. (A reflection within that radius of a really hidden marker also gives BAD_FIT:
+// conservative.) 3-marker tools have no probe: a marker displaced beyond the distance tolerance
+// leaves them MISSING.
+//
 // Decision (per tool, among the assignments whose points are still free):
 //   * assignments using all markers are preferred to assignments with one hidden;
 //   * the best (lowest FRE) over tool.max_fre_mm -> BAD_FIT (pose returned, flagged);
@@ -19,10 +28,7 @@
 //     ambiguity_noise_z quantile (99 %) of the FRE that noise alone gives with the points'
 //     covariances (rigid_fit.hpp noiseFreQuantile): two fits that noise could tell apart only by
 //     chance are never resolved by their FRE ratio;
-//   * otherwise OK (all markers) or PARTIALLY_VISIBLE (one hidden). Before reporting a hidden
-//     marker, a free point within hidden_marker_probe_mm of where the fit puts that marker is
-//     looked for: a marker seen but displaced (a bent template, a knocked marker) gives the
-//     all-marker fit instead, which is OK if its FRE is under the limit and BAD_FIT otherwise.
+//   * otherwise OK (all markers) or PARTIALLY_VISIBLE (one hidden).
 // Several tools: greedy. The tool whose best free assignment uses the most markers, then has the
 // lowest FRE / max_fre_mm, is decided first and claims its points and their hypothesis groups (an
 // AMBIGUOUS tool claims the points of all its comparable assignments); then the next tool, among

@@ -1,0 +1,2 @@
+trident_add_plugin(frame_folder frame_folder.cpp)
+target_link_libraries(frame_folder PRIVATE trident_frame_io trident_config)

@@ -1,0 +1,2 @@
+trident_add_plugin(trinocular_nir_tracker trinocular_nir_tracker.cpp)
+target_link_libraries(trinocular_nir_tracker PRIVATE trident_tracking trident_camera trident_config)
