@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "../unit/test_files.hpp"
 
@@ -61,18 +62,22 @@ TEST(Cli, PluginsJsonListsEveryBuiltPluginWithItsManifest) {
     const auto r = runStdout("plugins --json");
     ASSERT_EQ(r.code, 0) << r.out;
     const auto j = nlohmann::json::parse(r.out);
-    bool found = false;
+    const std::map<std::string, nlohmann::json> expected = {
+        {"simulated_tracker", {"tracker", "frame_source"}},
+        {"trinocular_nir_tracker", {"tracker"}},
+        {"frame_folder", {"frame_source"}}};
+    std::set<std::string> found;
     for (const auto& p : j.at("plugins")) {
-        if (p.at("name") == "simulated_tracker") {
-            found = true;
-            EXPECT_EQ(p.at("kinds"), nlohmann::json::array({"tracker"}));
-            EXPECT_EQ(p.at("abi"), 1);
-            EXPECT_FALSE(p.at("version").get<std::string>().empty());
-            EXPECT_FALSE(p.at("description").get<std::string>().empty());
-            EXPECT_EQ(p.at("path"), std::string(TRIDENT_PLUGIN_DIR) + "/simulated_tracker.so");
-        }
+        const std::string name = p.at("name");
+        found.insert(name);
+        ASSERT_TRUE(expected.count(name)) << name;
+        EXPECT_EQ(p.at("kinds"), expected.at(name)) << name;
+        EXPECT_EQ(p.at("abi"), 1);
+        EXPECT_FALSE(p.at("version").get<std::string>().empty());
+        EXPECT_FALSE(p.at("description").get<std::string>().empty());
+        EXPECT_EQ(p.at("path"), std::string(TRIDENT_PLUGIN_DIR) + "/" + name + ".so");
     }
-    EXPECT_TRUE(found) << r.out;
+    EXPECT_EQ(found.size(), expected.size()) << r.out;
     EXPECT_TRUE(j.at("refused").empty()) << r.out;
 }
 

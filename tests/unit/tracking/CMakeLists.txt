@@ -1,0 +1,1 @@
+trident_add_test(tracking_test LABEL unit SOURCES pipeline_test.cpp LIBS trident_tracking trident_image_simulation)
