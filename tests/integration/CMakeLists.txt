@@ -3,3 +3,5 @@ add_dependencies(plugin_loader_test good_fixture no_entry_points wrong_abi throw
     descriptor_throws name_mismatch simulated_tracker)
 trident_add_test(cli_test LABEL integration SOURCES cli_test.cpp LIBS trident_kernel)
 add_dependencies(cli_test trident simulated_tracker good_fixture throws_on_configure throws_on_create)
+trident_add_test(tracking_cli_test LABEL integration SOURCES tracking_cli_test.cpp LIBS trident_kernel)
+add_dependencies(tracking_cli_test trident)

@@ -11,26 +11,12 @@
 
 #include "../unit/test_files.hpp"
 
+#include "cli_run.hpp"
+
 namespace {
 
-struct Result {
-    int code = -1;
-    std::string out;  // stdout and stderr together
-};
-
-Result run(const std::string& args, bool with_stderr = true) {
-    const std::string cmd = std::string(TRIDENT_BIN) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
-    Result r;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf{};
-    while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) r.out.append(buf.data(), n);
-    const int status = pclose(p);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
-
-Result runStdout(const std::string& args) { return run(args, false); }
+using trident::test::run;
+using trident::test::runStdout;
 
 const std::string kSource = TRIDENT_SOURCE_DIR;
 const std::string kFixtures = TRIDENT_FIXTURE_PLUGIN_DIR;

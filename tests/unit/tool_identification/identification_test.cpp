@@ -363,7 +363,7 @@ TEST(Identification, HypothesisGroupExcludesItsOtherMembers) {
             const Eigen::Vector3d x = pose * tool.markers[i];
             s.add(x, x + gaussian(rng, 0.03), 0.03, {"left", "middle"}, i == 0 || i == 3 ? 9 : -1);
         }
-        const auto& t = identifyTools({tool}, s.points).tools.front();
+        const auto t = identifyTools({tool}, s.points).tools.front();
         // Only one of markers 0 and 3 may be used, and the hidden-marker probe may not add the other.
         EXPECT_EQ(t.status, ToolStatus::AMBIGUOUS) << t.message;  // dropping 0 or 3 fits equally well
     }
@@ -493,7 +493,7 @@ TEST(Identification, BadInputIsIgnoredOrRefused) {
     // Exact points (zero covariance): unit weights, exact pose, no covariance.
     Scene exact;
     exact.addTool(tool, pose, 0.0, rng);
-    const auto& e = identifyTools({tool}, exact.points).tools.front();
+    const auto e = identifyTools({tool}, exact.points).tools.front();
     ASSERT_EQ(e.status, ToolStatus::OK) << e.message;
     EXPECT_LT((e.pose->matrix().matrix() - pose.matrix()).norm(), 1e-9);
     EXPECT_FALSE(tipCovariance(tool, e));
