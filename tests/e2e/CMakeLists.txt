@@ -8,3 +8,10 @@ add_test(NAME e2e.simulator_site_headless
 set_tests_properties(e2e.simulator_site_headless PROPERTIES LABELS e2e TIMEOUT 60
     PASS_REGULAR_EXPRESSION "t=2\\.0s.*handpiece OK .*reference OK"
     ENVIRONMENT "XDG_STATE_HOME=${CMAKE_BINARY_DIR}/tests/state")
+
+# Rendered NIR frames through the trinocular tracker plugin, from a site.
+add_test(NAME e2e.simulated_images_site_headless
+    COMMAND $<TARGET_FILE:trident> run ${PROJECT_SOURCE_DIR}/resources/sites/simulator_images.json --headless --duration 2.5)
+set_tests_properties(e2e.simulated_images_site_headless PROPERTIES LABELS e2e TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "t=2\\.0s.*cameras: left=OK middle=OK right=OK.*handpiece OK .*reference OK"
+    ENVIRONMENT "XDG_STATE_HOME=${CMAKE_BINARY_DIR}/tests/state")

@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "trident/camera/calibration_file.hpp"
 #include "trident/config/tool_file.hpp"
+#include "trident/detection/opencv_baseline.hpp"
 #include "trident/frame_io/frame_folder.hpp"
 #include "trident/image_simulation/scene.hpp"
 #include "trident/tracking/pipeline.hpp"
@@ -132,6 +133,7 @@ int benchTracking(const std::string& dir, const std::string& cal, const std::vec
     settings.roi_mode = mode == "roi";
     tracking::TrinocularPipeline pipeline(rig, tools, settings);
     const Timing ours = timePipeline(pipeline, frames, repeat);
+    detection::setOpenCvThreads(1);  // one core, like the pipeline
     tracking::PipelineSettings baseline_settings;
     baseline_settings.opencv_detection = true;
     tracking::TrinocularPipeline baseline(rig, tools, baseline_settings);

@@ -86,4 +86,6 @@ DetectionResult detectOpenCV(const Image& image, const DetectionParams& params) 
     return out;
 }
 
+void setOpenCvThreads(int threads) { cv::setNumThreads(threads); }
+
 }  // namespace trident::detection

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <set>
+#include <tuple>
 #include <utility>
 
 namespace trident::tool_identification {
@@ -318,7 +319,9 @@ ToolResult decide(const ToolDefinition& tool, const std::vector<Pt>& pts, const 
         else
             r.message = "no assignment of the " + std::to_string(n) + " markers within tolerance among " +
                         std::to_string(pts.size()) + " points" +
-                        (allowedHidden(tool, o) ? " (one marker may be hidden)" : " (all markers must be seen)");
+                        (allowedHidden(tool, o)                                      ? " (one marker may be hidden)"
+                         : tool.markers.size() >= 4 && pts.size() > o.max_points_partial ? " (all markers must be seen among this many points)"
+                                                                                         : " (all markers must be seen)");
         return r;
     }
 
@@ -446,6 +449,13 @@ IdentificationResult identifyTools(const std::vector<ToolDefinition>& tools, con
         return result;
     }
 
+    IdentificationOptions search_options = options;
+    if (options.allow_partial && pts.size() > options.max_points_partial) {
+        search_options.allow_partial = false;
+        result.message += std::string(result.message.empty() ? "" : "; ") + std::to_string(pts.size()) +
+                          " points, more than " + std::to_string(options.max_points_partial) +
+                          ": every marker of a tool must be seen";
+    }
     std::vector<ToolState> states(tools.size());
     for (std::size_t t = 0; t < tools.size(); ++t) {
         if (!usableDefinition(tools[t])) {
@@ -454,14 +464,14 @@ IdentificationResult identifyTools(const std::vector<ToolDefinition>& tools, con
             result.tools[t].message = "invalid tool definition: a tool needs at least 3 finite markers";
             continue;
         }
-        states[t].search = Search(tools[t], pts, options).run();
+        states[t].search = Search(tools[t], pts, search_options).run();
     }
 
-    // Greedy over tools: the most markers, then the best relative fit, first.
+    // Greedy over tools: fits under their limit first, then the most markers, then the lowest FRE / limit.
     Claims claims;
     for (;;) {
         int pick = -1;
-        std::pair<int, double> pick_key{0, 0.0};
+        std::tuple<bool, int, double> pick_key{false, 0, 0.0};
         std::vector<const Candidate*> pick_available;
         bool any_open = false;
         for (std::size_t t = 0; t < tools.size(); ++t) {
@@ -471,9 +481,10 @@ IdentificationResult identifyTools(const std::vector<ToolDefinition>& tools, con
             for (const auto& c : states[t].search.candidates)
                 if (claims.frees(c, pts)) available.push_back(&c);
             if (available.empty()) continue;
-            std::pair<int, double> key{std::numeric_limits<int>::max(), 0.0};
+            std::tuple<bool, int, double> key{true, std::numeric_limits<int>::max(), 0.0};
             for (const auto* c : available) {
-                const std::pair<int, double> k{-c->used, c->fit.fre_mm / std::max(tools[t].max_fre_mm, 1e-12)};
+                const std::tuple<bool, int, double> k{c->fit.fre_mm > tools[t].max_fre_mm, -c->used,
+                                                      c->fit.fre_mm / std::max(tools[t].max_fre_mm, 1e-12)};
                 key = std::min(key, k);
             }
             if (pick < 0 || key < pick_key) {
@@ -487,13 +498,13 @@ IdentificationResult identifyTools(const std::vector<ToolDefinition>& tools, con
             // Nothing left for the open tools.
             for (std::size_t t = 0; t < tools.size(); ++t) {
                 if (states[t].resolved) continue;
-                result.tools[t] = decide(tools[t], pts, states[t], {}, options, claims);
+                result.tools[t] = decide(tools[t], pts, states[t], {}, search_options, claims);
                 states[t].resolved = true;
             }
             break;
         }
         const auto tp = static_cast<std::size_t>(pick);
-        result.tools[tp] = decide(tools[tp], pts, states[tp], pick_available, options, claims);
+        result.tools[tp] = decide(tools[tp], pts, states[tp], pick_available, search_options, claims);
         states[tp].resolved = true;
     }
 

@@ -4,9 +4,12 @@
 #include <numeric>
 
 #include "../test_files.hpp"
+#include "trident/camera/calibration_file.hpp"
 #include "trident/camera/simulated_rig.hpp"
+#include "trident/config/tool_file.hpp"
 #include "trident/frame_io/frame_folder.hpp"
 #include "trident/image_simulation/image_simulator.hpp"
+#include "trident/image_simulation/scene.hpp"
 
 using namespace trident;
 using namespace trident::simulation;
@@ -150,4 +153,31 @@ TEST(FrameFolder, BadFilesAreClearErrorsNotCrashes) {
     EXPECT_NE(wrong.cameras.at("left").error.find("image is 64x32, the calibration expects 2048x1088"),
               std::string::npos);
     EXPECT_THROW(frame_io::listFrameIndices(dir.path() / "absent"), ConfigError);
+}
+
+TEST(Resources, ShippedToolsAndCalibrationAreTheSimulatorDefaults) {
+    const std::filesystem::path res = std::filesystem::path(TRIDENT_SOURCE_DIR) / "resources";
+    for (const auto& [file, want] : {std::pair{"handpiece_t.json", defaultHandpiece()},
+                                     std::pair{"reference_jaw.json", defaultReference()}}) {
+        const auto got = config::loadToolFile(res / "tools" / file);
+        EXPECT_EQ(got.name, want.name);
+        ASSERT_EQ(got.markers.size(), want.markers.size());
+        for (std::size_t i = 0; i < got.markers.size(); ++i) EXPECT_EQ(got.markers[i], want.markers[i]) << file;
+        EXPECT_EQ(got.tip.has_value(), want.tip.has_value());
+        if (got.tip) {
+            EXPECT_EQ(*got.tip, *want.tip);
+        }
+        if (got.axis) {
+            EXPECT_LT((*got.axis - *want.axis).norm(), 1e-12);
+        }
+    }
+    const auto rig = camera::loadCalibration(res / "calibration" / "simulated_rig.json");
+    const auto truth = camera::makeSimulatedRig({});
+    ASSERT_EQ(rig.cameras.size(), truth.cameras.size());
+    for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
+        EXPECT_EQ(rig.cameras[c].name(), truth.cameras[c].name());
+        EXPECT_LT((rig.cameras[c].K() - truth.cameras[c].K()).norm(), 1e-9);
+        EXPECT_LT((rig.cameras[c].R() - truth.cameras[c].R()).norm(), 1e-12);
+        EXPECT_LT((rig.cameras[c].t() - truth.cameras[c].t()).norm(), 1e-9);
+    }
 }

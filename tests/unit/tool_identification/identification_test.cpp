@@ -414,12 +414,34 @@ TEST(Identification, ToolsAmongThreeHundredRandomPoints) {
         s.addTool(tools[1], pr, 0.04, rng);
         s.addSpurious(rng, 300, 0.05, {}, 0.0);
         s.shuffle(rng);
-        const auto r = identifyTools(tools, s.points);
+        IdentificationOptions opt;
+        opt.max_points = 310;  // 307 points (default bound 300)
+        const auto r = identifyTools(tools, s.points, opt);
+        EXPECT_NE(r.message.find("every marker of a tool must be seen"), std::string::npos) << r.message;
         for (std::size_t t = 0; t < 2; ++t) {
             EXPECT_EQ(r.tools[t].status, ToolStatus::OK) << "seed " << seed << ": " << r.tools[t].message;
             EXPECT_EQ(r.tools[t].pointIndices(), s.truth[t]);
         }
     }
+}
+
+// In a crowd of points a hidden marker is not allowed (three points match by chance too often).
+TEST(Identification, HiddenMarkerNotAllowedInACrowd) {
+    std::mt19937 rng(116);
+    const auto tool = reference();
+    const auto pose = randomPose(rng);
+    Scene s;
+    s.addTool(tool, pose, 0.03, rng, {2});
+    s.addSpurious(rng, 150, 0.05, {}, 0.0, {pose * tool.markers[2]}, 5.0);
+    const auto crowded = identifyTools({tool}, s.points);
+    EXPECT_EQ(crowded.tools.front().status, ToolStatus::MISSING);
+    EXPECT_NE(crowded.tools.front().message.find("all markers must be seen"), std::string::npos)
+        << crowded.tools.front().message;
+    IdentificationOptions opt;
+    opt.max_points_partial = 200;
+    const auto allowed = identifyTools({tool}, s.points, opt);
+    EXPECT_EQ(allowed.tools.front().status, ToolStatus::PARTIALLY_VISIBLE) << allowed.tools.front().message;
+    EXPECT_EQ(allowed.tools.front().pointIndices(), s.truth.front());
 }
 
 // A dense drape: the bounds stop the search and say so; nothing is reported as usable from it.
@@ -432,6 +454,7 @@ TEST(Identification, SearchBoundsAreReported) {
 
     IdentificationOptions few_steps;
     few_steps.max_search_steps = 2000;
+    few_steps.max_points = 1000;
     auto r = identifyTools(tools, s.points, few_steps);
     for (const auto& t : r.tools) {
         EXPECT_TRUE(t.search_truncated) << t.name;

@@ -10,4 +10,7 @@ namespace trident::detection {
 
 DetectionResult detectOpenCV(const Image& image, const DetectionParams& params);
 
+// OpenCV's own worker threads (cv::setNumThreads); benchmarks compare on one core.
+void setOpenCvThreads(int threads);
+
 }  // namespace trident::detection

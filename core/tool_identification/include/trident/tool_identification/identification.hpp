@@ -2,7 +2,8 @@
 // Identification of rigid marker tools among triangulated points, and their poses.
 //
 // Search. For each tool an interpretation tree assigns to marker 0, 1, ... a measured point or
-// "hidden" (at most one hidden marker, and only for tools with >= 4 markers). A branch survives
+// "hidden" (at most one hidden marker, only for tools with >= 4 markers, and only while there are
+// at most max_points_partial points). A branch survives
 // only if every pair of assigned markers satisfies |d_measured - d_model| <= tol_ij, with
 //     tol_ij = clamp(k * sqrt(u^T (Sigma_i + Sigma_j) u), min_tolerance_mm, max_tolerance_mm),
 // u the unit vector between the two points (the distance's own standard deviation), no point
@@ -29,8 +30,8 @@
 //     covariances (rigid_fit.hpp noiseFreQuantile): two fits that noise could tell apart only by
 //     chance are never resolved by their FRE ratio;
 //   * otherwise OK (all markers) or PARTIALLY_VISIBLE (one hidden).
-// Several tools: greedy. The tool whose best free assignment uses the most markers, then has the
-// lowest FRE / max_fre_mm, is decided first and claims its points and their hypothesis groups (an
+// Several tools: greedy. The tool whose best free assignment is under its FRE limit, then uses the
+// most markers, then has the lowest FRE / max_fre_mm, is decided first and claims its points and their hypothesis groups (an
 // AMBIGUOUS tool claims the points of all its comparable assignments); then the next tool, among
 // the points left. DEGRADED (fewer cameras than configured) is the caller's decision, from
 // ToolResult::cameras_used.
@@ -65,9 +66,17 @@ struct IdentificationOptions {
     double ambiguity_ratio = 1.5;      // comparable fits: FRE within this factor
     double ambiguity_noise_z = 2.326;  // FRE_noise quantile (one-sided normal z; 2.326 = 99 %)
     bool allow_partial = true;         // tools with >= 4 markers may be identified with one hidden
+    // Above this many points, every marker must be seen: three points matching three distances by
+    // chance become likely in a crowd of reflections (uniform random points in the working volume,
+    // sigma 0.05 mm: a false 3-of-4 reference about once in 150 frames at 200 points, 0 in 300 at 100).
+    std::size_t max_points_partial = 100;
     double hidden_marker_probe_mm = 3.0;  // 0 disables the probe
     Weighting weighting = Weighting::INVERSE_TRACE;
-    std::size_t max_points = 1000;            // more points: nothing is identified
+    // More points: nothing is identified (every tool MISSING, with the reason). In a crowd, three
+    // random points match a 3-marker tool's distances by chance: measured with uniform random
+    // points in the working volume (sigma 0.05 mm), a false handpiece in 0 of 300 frames at 300
+    // points, ~0.3 % at 400, ~1.7 % at 600, ~4 % at 1000.
+    std::size_t max_points = 300;
     std::size_t max_search_steps = 5'000'000;  // point tests per tool
     std::size_t max_candidates = 512;          // complete assignments per tool
 };
