@@ -10,6 +10,8 @@ case "$what" in main|test) ;; *) echo "usage: scripts/dev.sh main|test" >&2; exi
 bash scripts/bootstrap.sh
 export CCACHE_DIR=${CCACHE_DIR:-$HOME/.cache/ccache}
 export CCACHE_MAXSIZE=${CCACHE_MAXSIZE:-5G}
+# Relative paths in the cache key: clones in other folders (CI) reuse each other's objects.
+export CCACHE_BASEDIR=$PWD CCACHE_NOHASHDIR=1
 
 build() {
     mkdir -p build
