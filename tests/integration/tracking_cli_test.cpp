@@ -106,6 +106,9 @@ TEST(BenchCli, AccuracyIsNearTheBoundAndTheTrapFoolsOnlyBinocular) {
     EXPECT_GT(j.at("mismatches").at("binocular").get<int>(), 0);
     for (const auto& pair : {"left-middle", "middle-right", "left-right"})
         EXPECT_GT(j.at("pair_rms_mm").at(pair).get<double>(), j.at("rms_mm").get<double>()) << pair;
-    for (const auto& cam : {"left", "middle", "right"}) EXPECT_GT(j.at("blocked_camera_rms_mm").at(cam).get<double>(), 0.0);
+    for (const auto& cam : {"left", "middle", "right"}) {
+        EXPECT_GT(j.at("blocked_camera_rms_mm").at(cam).get<double>(), 0.0);
+        EXPECT_DOUBLE_EQ(j.at("blocked_camera_tracked_fraction").at(cam).get<double>(), 1.0) << cam;
+    }
     EXPECT_LT(j.at("tip_rms_mm").get<double>(), 0.1);
 }

@@ -105,13 +105,34 @@ Scene readScene(const config::JsonReader& root, const std::filesystem::path& bas
         s.image.spurious.count = static_cast<int>(sp->optionalInteger("count", s.image.spurious.count, 0, 10000));
     }
     if (auto f = root.optionalChild("faults")) {
-        f->expectObject({"blocked_cameras", "missing_cameras", "hidden_markers"});
+        f->expectObject({"blocked_cameras", "missing_cameras", "hidden_markers", "masks", "trigger_offset",
+                         "timestamp_offset_ms"});
         for (const auto& c : f->array("blocked_cameras", false)) s.faults.blocked_cameras.insert(c.asString());
         for (const auto& c : f->array("missing_cameras", false)) s.faults.missing_cameras.insert(c.asString());
         for (const auto& h : f->array("hidden_markers", false)) {
             h.expectObject({"tool", "marker"});
             s.faults.hidden_markers.insert(
                 {h.requiredString("tool"), static_cast<int>(h.optionalInteger("marker", 0, 0, 1000))});
+        }
+        for (const auto& m : f->array("masks", false)) {
+            m.expectObject({"camera", "x", "y", "width", "height", "level_dn"});
+            Mask mask;
+            mask.x = static_cast<int>(m.optionalInteger("x", 0, 0, 100000));
+            mask.y = static_cast<int>(m.optionalInteger("y", 0, 0, 100000));
+            mask.width = static_cast<int>(m.optionalInteger("width", 100, 1, 100000));
+            mask.height = static_cast<int>(m.optionalInteger("height", 100, 1, 100000));
+            mask.level_dn = m.optionalNumber("level_dn", mask.level_dn, 0.0, 255.0);
+            s.faults.masks[m.requiredString("camera")].push_back(mask);
+        }
+        if (auto t = f->optionalChild("trigger_offset")) {
+            for (const auto& [cam, v] : t->node().items()) {
+                s.faults.trigger_offset[cam] = t->optionalInteger(cam, 0, -1000000, 1000000);
+            }
+        }
+        if (auto t = f->optionalChild("timestamp_offset_ms")) {
+            for (const auto& [cam, v] : t->node().items()) {
+                s.faults.timestamp_offset_ms[cam] = t->requiredNumber(cam, -1e6, 1e6);
+            }
         }
     }
     return s;

@@ -18,7 +18,18 @@ struct Pt {
     int group = -1;
     int index = -1;
     const std::vector<std::string>* cameras = nullptr;
+    const std::vector<int>* keys = nullptr;
 };
+
+// Two different points that cannot both be real: same hypothesis group or a shared exclusive key.
+bool excludes(const Pt& a, const Pt& b) {
+    if (a.group >= 0 && a.group == b.group) return true;
+    if (!a.keys || !b.keys) return false;
+    for (int k : *a.keys) {
+        if (std::find(b.keys->begin(), b.keys->end(), k) != b.keys->end()) return true;
+    }
+    return false;
+}
 
 struct Candidate {
     std::vector<int> assign;  // per marker: internal point id, -1 hidden
@@ -74,7 +85,12 @@ RigidFit fitAssignment(const ToolDefinition& tool, const std::vector<Pt>& pts, c
 class Search {
 public:
     Search(const ToolDefinition& tool, const std::vector<Pt>& pts, const IdentificationOptions& o)
-        : tool_(tool), pts_(pts), o_(o), n_(tool.markers.size()), assign_(n_, -1), hidden_allowed_(allowedHidden(tool, o)) {
+        : tool_(tool),
+          pts_(pts),
+          o_(o),
+          n_(tool.markers.size()),
+          assign_(n_, -1),
+          hidden_allowed_(allowedHidden(tool, o)) {
         dmodel_.assign(n_, std::vector<double>(n_, 0.0));
         for (std::size_t i = 0; i < n_; ++i)
             for (std::size_t j = 0; j < n_; ++j) dmodel_[i][j] = (tool.markers[i] - tool.markers[j]).norm();
@@ -128,7 +144,7 @@ private:
             for (std::size_t b = 0; b < i && ok; ++b) {
                 if (assign_[b] < 0) continue;
                 const Pt& pb = pts_[static_cast<std::size_t>(assign_[b])];
-                if (assign_[b] == static_cast<int>(q) || (pq.group >= 0 && pq.group == pb.group)) {
+                if (assign_[b] == static_cast<int>(q) || excludes(pq, pb)) {
                     ok = false;
                     break;
                 }
@@ -182,7 +198,7 @@ private:
                 const Pt& pq = pts_[q];
                 bool ok = true;
                 for (int a : c.assign)
-                    if (a >= 0 && (a == static_cast<int>(q) || (pq.group >= 0 && pq.group == pts_[static_cast<std::size_t>(a)].group)))
+                    if (a >= 0 && (a == static_cast<int>(q) || excludes(pq, pts_[static_cast<std::size_t>(a)])))
                         ok = false;
                 if (!ok) continue;
                 const double d = (pq.p - x).norm();
@@ -227,13 +243,19 @@ private:
 struct Claims {
     std::set<int> points;  // internal ids
     std::set<int> groups;
+    std::set<int> keys;
 
     bool frees(const Candidate& c, const std::vector<Pt>& pts) const {
         for (int a : c.assign) {
             if (a < 0) continue;
             if (points.count(a)) return false;
-            const int g = pts[static_cast<std::size_t>(a)].group;
-            if (g >= 0 && groups.count(g)) return false;
+            const Pt& p = pts[static_cast<std::size_t>(a)];
+            if (p.group >= 0 && groups.count(p.group)) return false;
+            if (p.keys) {
+                for (int k : *p.keys) {
+                    if (keys.count(k)) return false;
+                }
+            }
         }
         return true;
     }
@@ -241,8 +263,9 @@ struct Claims {
         for (int a : assign) {
             if (a < 0) continue;
             points.insert(a);
-            const int g = pts[static_cast<std::size_t>(a)].group;
-            if (g >= 0) groups.insert(g);
+            const Pt& p = pts[static_cast<std::size_t>(a)];
+            if (p.group >= 0) groups.insert(p.group);
+            if (p.keys) keys.insert(p.keys->begin(), p.keys->end());
         }
     }
 };
@@ -319,9 +342,10 @@ ToolResult decide(const ToolDefinition& tool, const std::vector<Pt>& pts, const 
         else
             r.message = "no assignment of the " + std::to_string(n) + " markers within tolerance among " +
                         std::to_string(pts.size()) + " points" +
-                        (allowedHidden(tool, o)                                      ? " (one marker may be hidden)"
-                         : tool.markers.size() >= 4 && pts.size() > o.max_points_partial ? " (all markers must be seen among this many points)"
-                                                                                         : " (all markers must be seen)");
+                        (allowedHidden(tool, o) ? " (one marker may be hidden)"
+                         : tool.markers.size() >= 4 && pts.size() > o.max_points_partial
+                             ? " (all markers must be seen among this many points)"
+                             : " (all markers must be seen)");
         return r;
     }
 
@@ -348,7 +372,8 @@ ToolResult decide(const ToolDefinition& tool, const std::vector<Pt>& pts, const 
         best.probed_marker >= 0
             ? "marker " + std::to_string(best.probed_marker) + " seen " + fmt(best.probe_distance) +
                   " mm from where the other markers put it (point " +
-                  std::to_string(pts[static_cast<std::size_t>(best.assign[static_cast<std::size_t>(best.probed_marker)])].index) +
+                  std::to_string(
+                      pts[static_cast<std::size_t>(best.assign[static_cast<std::size_t>(best.probed_marker)])].index) +
                   ")"
             : std::string();
     if (best.fit.fre_mm > tool.max_fre_mm) {
@@ -371,11 +396,10 @@ ToolResult decide(const ToolDefinition& tool, const std::vector<Pt>& pts, const 
         std::vector<std::vector<int>> all{best.assign};
         for (const auto* c : rivals) all.push_back(c->assign);
         r.cameras_used = cameraUnion(all, pts);
-        r.message = std::to_string(rivals.size() + 1) +
-                    " assignments fit comparably (FRE within x" + fmt(o.ambiguity_ratio, 2) + "): points " +
-                    pointList(best.assign, pts) + " FRE " + fmt(best.fit.fre_mm) + " mm and points " +
-                    pointList(rivals.front()->assign, pts) + " FRE " + fmt(rivals.front()->fit.fre_mm) +
-                    " mm; no pose reported";
+        r.message = std::to_string(rivals.size() + 1) + " assignments fit comparably (FRE within x" +
+                    fmt(o.ambiguity_ratio, 2) + "): points " + pointList(best.assign, pts) + " FRE " +
+                    fmt(best.fit.fre_mm) + " mm and points " + pointList(rivals.front()->assign, pts) + " FRE " +
+                    fmt(rivals.front()->fit.fre_mm) + " mm; no pose reported";
         for (const auto& a : all) claims.claim(a, pts);
         return r;
     }
@@ -431,10 +455,13 @@ IdentificationResult identifyTools(const std::vector<ToolDefinition>& tools, con
             ++result.points_rejected;
             continue;
         }
-        pts.push_back({m.position, 0.5 * (m.covariance + m.covariance.transpose()), m.hypothesis_group, m.index, &m.cameras});
+        pts.push_back(
+            {m.position, 0.5 * (m.covariance + m.covariance.transpose()), m.hypothesis_group, m.index, &m.cameras,
+             &m.exclusive_keys});
     }
     if (result.points_rejected > 0)
-        result.message = std::to_string(result.points_rejected) + " points with a non-finite position or covariance ignored";
+        result.message =
+            std::to_string(result.points_rejected) + " points with a non-finite position or covariance ignored";
 
     if (pts.size() > options.max_points) {
         const std::string why = std::to_string(pts.size()) + " points, more than the bound of " +

@@ -32,7 +32,9 @@ bool collinear(const std::vector<Eigen::Vector3d>& pts, const std::vector<double
     return !(s(0) > 0.0) || s(1) <= 1e-12 * s(0);
 }
 
-bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+bool finite(const Eigen::Vector3d& v) {
+    return v.allFinite();
+}
 
 }  // namespace
 

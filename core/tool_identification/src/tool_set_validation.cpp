@@ -33,7 +33,9 @@ std::string tuple(const std::vector<int>& v) {
     return s + ")";
 }
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
+std::string quoted(const std::string& s) {
+    return "'" + s + "'";
+}
 
 struct Relabelling {
     std::vector<int> from;  // markers of tool A (ascending)
@@ -130,7 +132,9 @@ std::string describePairs(const Relabelling& r, const DistMatrix& a, const DistM
     return s + "; largest difference " + fmt(worst) + " mm";
 }
 
-std::size_t identificationCount(std::size_t n, bool allow_partial) { return (allow_partial && n >= 4) ? n - 1 : n; }
+std::size_t identificationCount(std::size_t n, bool allow_partial) {
+    return (allow_partial && n >= 4) ? n - 1 : n;
+}
 
 // Empty when the definition is well-formed.
 std::vector<std::string> definitionProblems(const ToolDefinition& t, double margin, const ValidationOptions& o) {
@@ -138,8 +142,7 @@ std::vector<std::string> definitionProblems(const ToolDefinition& t, double marg
     const std::string name = quoted(t.name);
     if (t.name.empty()) p.push_back("a tool has an empty name");
     if (t.markers.size() < 3) {
-        p.push_back("tool " + name + " has " + std::to_string(t.markers.size()) +
-                    " markers; a pose needs at least 3");
+        p.push_back("tool " + name + " has " + std::to_string(t.markers.size()) + " markers; a pose needs at least 3");
         return p;
     }
     if (t.markers.size() > o.max_markers) {
@@ -271,9 +274,8 @@ ToolSetValidation validateToolSet(const std::vector<ToolDefinition>& tools, doub
                                     {IssueKind::CLOSE_DISTANCES, tool.name, "",
                                      "tool " + name + ": d(" + std::to_string(i) + "," + std::to_string(j) +
                                          ") = " + fmt(d[i][j]) + " mm and d(" + std::to_string(a) + "," +
-                                         std::to_string(b) + ") = " + fmt(d[a][b]) + " mm differ by only " +
-                                         fmt(diff) + " mm, less than twice the separability margin " + fmt(margin) +
-                                         " mm"});
+                                         std::to_string(b) + ") = " + fmt(d[a][b]) + " mm differ by only " + fmt(diff) +
+                                         " mm, less than twice the separability margin " + fmt(margin) + " mm"});
                         }
         }
     }
@@ -287,11 +289,10 @@ ToolSetValidation validateToolSet(const std::vector<ToolDefinition>& tools, doub
             RelabelSearch cross(dist[ta], dist[tb], kb, margin, false);
             if (auto r = cross.run()) {
                 refuse(IssueKind::CROSS_TOOL, tools[ta].name, tools[tb].name,
-                       "markers " + tuple(r->from) + " of tool " + quoted(tools[ta].name) +
-                           " match markers " + tuple(r->to) + " of tool " + quoted(tools[tb].name) +
-                           " within the separability margin " + fmt(margin) + " mm (" +
-                           describePairs(*r, dist[ta], dist[tb], false) + "): " + quoted(tools[ta].name) +
-                           " could be identified as " + quoted(tools[tb].name));
+                       "markers " + tuple(r->from) + " of tool " + quoted(tools[ta].name) + " match markers " +
+                           tuple(r->to) + " of tool " + quoted(tools[tb].name) + " within the separability margin " +
+                           fmt(margin) + " mm (" + describePairs(*r, dist[ta], dist[tb], false) +
+                           "): " + quoted(tools[ta].name) + " could be identified as " + quoted(tools[tb].name));
             } else if (cross.exhausted()) {
                 refuse(IssueKind::CROSS_TOOL, tools[ta].name, tools[tb].name,
                        "the check of tool " + quoted(tools[ta].name) + " against " + quoted(tools[tb].name) +

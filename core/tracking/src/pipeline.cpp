@@ -180,9 +180,11 @@ void TrinocularPipeline::identify(PipelineFrame& out) {
         p.index = static_cast<int>(i);
         p.position = m.point.point;
         p.covariance = m.point.covariance;
-        p.hypothesis_group = m.group;
+        // A key per image detection: pair hypotheses sharing a blob exclude each other.
         for (std::size_t c = 0; c < m.detection.size(); ++c) {
-            if (m.detection[c] >= 0) p.cameras.push_back(rig_.cameras[c].name());
+            if (m.detection[c] < 0) continue;
+            p.cameras.push_back(rig_.cameras[c].name());
+            p.exclusive_keys.push_back(static_cast<int>(c) * 1'000'000 + m.detection[c]);
         }
         points.push_back(std::move(p));
     }

@@ -181,3 +181,24 @@ TEST(Resources, ShippedToolsAndCalibrationAreTheSimulatorDefaults) {
         EXPECT_LT((rig.cameras[c].t() - truth.cameras[c].t()).norm(), 1e-9);
     }
 }
+
+TEST(Scene, FaultsFromJsonReachTheRenderer) {
+    const config::Json j = config::Json::parse(R"({
+      "spurious": {"count": 0},
+      "faults": {"masks": [{"camera": "left", "x": 0, "y": 0, "width": 2048, "height": 1088, "level_dn": 30}],
+                 "trigger_offset": {"right": 3}, "timestamp_offset_ms": {"middle": 4.5},
+                 "hidden_markers": [{"tool": "reference", "marker": 1}]}})");
+    const Scene scene = readScene(config::JsonReader(j, "scene.json"), ".");
+    const ImageSimulator sim(scene.rig, scene.image);
+    const auto out = sim.render(scene.placed(0), 0, scene.faults);
+    EXPECT_EQ(out.frames.cameras.at("right").trigger_index, 3u);
+    const auto skew = out.frames.cameras.at("middle").timestamp.time - out.frames.cameras.at("left").timestamp.time;
+    const double skew_ms = std::chrono::duration<double, std::milli>(skew).count();
+    EXPECT_NEAR(skew_ms, 4.5, 1e-6);
+    for (const auto& m : out.truth.markers) {
+        EXPECT_FALSE(m.visible.at("left"));  // behind the mask
+        EXPECT_EQ(m.visible.at("middle"), !(m.tool == "reference" && m.index == 1));
+    }
+    const config::Json bad = config::Json::parse(R"({"faults": {"masks": [{"camera": "left", "widht": 3}]}})");
+    EXPECT_THROW(readScene(config::JsonReader(bad, "scene.json"), "."), ConfigError);
+}

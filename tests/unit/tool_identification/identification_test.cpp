@@ -129,7 +129,7 @@ TEST(Identification, CamerasUsedIsTheUnionAndToToolPose) {
     const auto acov = axisCovariance(tool, t);
     ASSERT_TRUE(acov);
     EXPECT_LT(std::abs(axis->dot(*acov * *axis)), 1e-12);  // nothing along the direction
-    EXPECT_FALSE(tipPosition(reference(), *t.pose));        // no tip
+    EXPECT_FALSE(tipPosition(reference(), *t.pose));       // no tip
 }
 
 TEST(Identification, ReferenceWithOneHiddenMarkerIsPartiallyVisible) {

@@ -70,8 +70,8 @@ TEST(RigidFit, ProperRotationForReflectedInput) {
         const RigidFit fit = fitRigid(model, measured);
         ASSERT_TRUE(fit.valid);
         EXPECT_NEAR(fit.transform.linear().determinant(), 1.0, 1e-12);
-        EXPECT_LT((fit.transform.linear().transpose() * fit.transform.linear() -
-                   Eigen::Matrix3d::Identity()).norm(), 1e-12);
+        EXPECT_LT((fit.transform.linear().transpose() * fit.transform.linear() - Eigen::Matrix3d::Identity()).norm(),
+                  1e-12);
         // The best proper fit to a mirror image leaves 4 lambda_min of squared error (lambda_min the
         // smallest eigenvalue of the centred scatter): FRE = 2 sqrt(lambda_min / n).
         Eigen::Vector3d c = Eigen::Vector3d::Zero();

@@ -61,7 +61,7 @@ inline Eigen::Vector3d gaussian(std::mt19937& rng, double sigma) {
 
 struct Scene {
     std::vector<MeasuredPoint> points;
-    std::vector<std::vector<int>> truth;         // per tool, per marker: point index or -1 (not in scene)
+    std::vector<std::vector<int>> truth;          // per tool, per marker: point index or -1 (not in scene)
     std::vector<Eigen::Vector3d> true_positions;  // noise-free positions of every point added (by index)
     std::vector<int> owner;                       // per point: tool (order of addTool) or -1
 

@@ -19,8 +19,9 @@ ToolDefinition tool(const std::string& name, std::vector<Eigen::Vector3d> marker
 }
 
 bool hasKind(const std::vector<ValidationIssue>& issues, IssueKind kind, const std::string& name) {
-    return std::any_of(issues.begin(), issues.end(),
-                       [&](const ValidationIssue& i) { return i.kind == kind && (i.tool == name || i.other_tool == name); });
+    return std::any_of(issues.begin(), issues.end(), [&](const ValidationIssue& i) {
+        return i.kind == kind && (i.tool == name || i.other_tool == name);
+    });
 }
 
 bool refused(const ToolSetValidation& v, const std::string& name) {
@@ -137,9 +138,11 @@ TEST(ValidateToolSet, MalformedDefinitionsRefused) {
     nan.name = "nan";
     nan.markers[0].x() = std::nan("");
     auto dup = reference();
-    for (const auto& [t, kind] : std::vector<std::pair<ToolDefinition, IssueKind>>{
-             {two, IssueKind::INVALID_DEFINITION}, {line, IssueKind::INVALID_DEFINITION},
-             {close, IssueKind::INVALID_DEFINITION}, {nan, IssueKind::INVALID_DEFINITION}}) {
+    for (const auto& [t, kind] :
+         std::vector<std::pair<ToolDefinition, IssueKind>>{{two, IssueKind::INVALID_DEFINITION},
+                                                           {line, IssueKind::INVALID_DEFINITION},
+                                                           {close, IssueKind::INVALID_DEFINITION},
+                                                           {nan, IssueKind::INVALID_DEFINITION}}) {
         const auto v = validateToolSet({t}, 0.25);
         EXPECT_FALSE(v.ok) << t.name;
         EXPECT_TRUE(hasKind(v.reasons, kind, t.name)) << t.name << ": " << all(v.reasons);

@@ -93,17 +93,25 @@ TEST(Pipeline, AMissingCameraDegradesTracking) {
 }
 
 TEST(Pipeline, ABlockedCameraIsReportedAndTheOthersTrack) {
+    // The reference's markers 0 and 1 share an epipolar plane of the collinear rig: with one camera
+    // blocked their pair hypotheses are ambiguous, and identification must still resolve them.
     Fixture fx;
     TrinocularPipeline p(fx.scene.rig, fx.scene.tools);
-    Faults f;
-    f.blocked_cameras = {"left"};
-    const auto r = fx.render(3, f);
-    const auto out = p.process(r.frames);
-    EXPECT_EQ(out.cameras.at("left").status, CameraStatus::BLOCKED);
-    EXPECT_EQ(out.frame.cameras.at("left"), CameraStatus::BLOCKED);
-    EXPECT_EQ(tool(out, "handpiece").status, ToolStatus::DEGRADED);
-    expectPoseNear(tool(out, "handpiece"), r.truth.tool_poses.at("handpiece"), 0.1);
-    EXPECT_FALSE(anyOk(out));
+    for (const auto* cam : {"left", "middle", "right"}) {
+        Faults f;
+        f.blocked_cameras = {cam};
+        for (std::uint64_t i = 0; i < 5; ++i) {
+            const auto r = fx.render(3 + 7 * i, f);
+            const auto out = p.process(r.frames);
+            EXPECT_EQ(out.cameras.at(cam).status, CameraStatus::BLOCKED);
+            EXPECT_EQ(out.frame.cameras.at(cam), CameraStatus::BLOCKED);
+            for (const auto* name : {"handpiece", "reference"}) {
+                EXPECT_EQ(tool(out, name).status, ToolStatus::DEGRADED) << cam << " blocked, " << name;
+                expectPoseNear(tool(out, name), r.truth.tool_poses.at(name), 0.1);
+            }
+            EXPECT_FALSE(anyOk(out));
+        }
+    }
 }
 
 TEST(Pipeline, DesynchronisedCameraIsExcluded) {

@@ -34,8 +34,10 @@ Scene defaultScene(int spurious = 3, std::uint64_t seed = 1);
 
 // Reads a scene file: {"rig": {"baseline_mm", "verge_distance_mm", "triangular", "distortion"},
 // "tools": [file | inline, ...], "motions": [... as the simulated_tracker's ...], "rate_hz", "seed",
-// "led": {...}, "sensor": {...}, "spurious": {...}, "faults": {...}}. Missing sections take the
-// defaults of defaultScene().
+// "led": {...}, "sensor": {...}, "spurious": {...}, "faults": {"blocked_cameras": [...],
+// "missing_cameras": [...], "hidden_markers": [{"tool", "marker"}], "masks": [{"camera", "x", "y",
+// "width", "height", "level_dn"}], "trigger_offset": {camera: n}, "timestamp_offset_ms": {camera: ms}}}.
+// Missing sections take the defaults of defaultScene().
 Scene readScene(const config::JsonReader& root, const std::filesystem::path& base_dir);
 Scene loadScene(const std::filesystem::path& file);
 

@@ -31,10 +31,9 @@
 //     chance are never resolved by their FRE ratio;
 //   * otherwise OK (all markers) or PARTIALLY_VISIBLE (one hidden).
 // Several tools: greedy. The tool whose best free assignment is under its FRE limit, then uses the
-// most markers, then has the lowest FRE / max_fre_mm, is decided first and claims its points and their hypothesis groups (an
-// AMBIGUOUS tool claims the points of all its comparable assignments); then the next tool, among
-// the points left. DEGRADED (fewer cameras than configured) is the caller's decision, from
-// ToolResult::cameras_used.
+// most markers, then has the lowest FRE / max_fre_mm, is decided first and claims its points and their hypothesis
+// groups (an AMBIGUOUS tool claims the points of all its comparable assignments); then the next tool, among the points
+// left. DEGRADED (fewer cameras than configured) is the caller's decision, from ToolResult::cameras_used.
 #include <Eigen/Core>
 #include <cstddef>
 #include <optional>
@@ -50,13 +49,16 @@
 namespace trident::tool_identification {
 
 struct MeasuredPoint {
-    int index = -1;                                      // caller's id, reported in MarkerMatch
-    Eigen::Vector3d position = Eigen::Vector3d::Zero();  // tracker (world) frame, mm
+    int index = -1;                                                     // caller's id, reported in MarkerMatch
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();                 // tracker (world) frame, mm
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 0.0025;  // mm^2
-    std::vector<std::string> cameras;                    // the cameras that saw it
+    std::vector<std::string> cameras;                                   // the cameras that saw it
     // >= 0: alternative hypotheses (e.g. ambiguous binocular matches of one blob); at most one
     // point of a group is used, by all tools together. -1: no group.
     int hypothesis_group = -1;
+    // Points that share any key exclude each other (e.g. a key per image detection: two pair
+    // hypotheses built on the same blob cannot both be real, while hypotheses on different blobs can).
+    std::vector<int> exclusive_keys;
 };
 
 struct IdentificationOptions {
@@ -82,33 +84,33 @@ struct IdentificationOptions {
 };
 
 struct MarkerMatch {
-    int point_index = -1;                               // MeasuredPoint::index, -1 when hidden / unassigned
-    Eigen::Vector3d fitted = Eigen::Vector3d::Zero();   // the model marker under the pose (tracker), when posed
-    Eigen::Vector3d residual = Eigen::Vector3d::Zero(); // measured - fitted, zero when unmatched
+    int point_index = -1;                                // MeasuredPoint::index, -1 when hidden / unassigned
+    Eigen::Vector3d fitted = Eigen::Vector3d::Zero();    // the model marker under the pose (tracker), when posed
+    Eigen::Vector3d residual = Eigen::Vector3d::Zero();  // measured - fitted, zero when unmatched
     double residual_mm = 0.0;
 };
 
 struct ToolResult {
     std::string name;
     ToolStatus status = ToolStatus::MISSING;
-    std::optional<RigidTransform> pose;   // tool name -> "tracker"; present for OK, PARTIALLY_VISIBLE, BAD_FIT
-    double fre_mm = 0.0;                  // FRE of the pose; for AMBIGUOUS, of the best comparable assignment
+    std::optional<RigidTransform> pose;  // tool name -> "tracker"; present for OK, PARTIALLY_VISIBLE, BAD_FIT
+    double fre_mm = 0.0;                 // FRE of the pose; for AMBIGUOUS, of the best comparable assignment
     int markers_used = 0;
-    std::vector<MarkerMatch> markers;     // one per model marker
+    std::vector<MarkerMatch> markers;       // one per model marker
     std::vector<std::string> cameras_used;  // sorted union of the used points' cameras
-    std::string message;                  // why, in words
-    RigidFit fit;                         // the fit behind `pose` (pose covariance); invalid without pose
-    std::size_t candidates = 0;           // complete assignments found within tolerance
-    bool search_truncated = false;        // a search bound was hit
+    std::string message;                    // why, in words
+    RigidFit fit;                           // the fit behind `pose` (pose covariance); invalid without pose
+    std::size_t candidates = 0;             // complete assignments found within tolerance
+    bool search_truncated = false;          // a search bound was hit
 
     std::vector<int> pointIndices() const;  // MarkerMatch::point_index per marker
 };
 
 struct IdentificationResult {
-    std::vector<ToolResult> tools;      // in the order of the definitions
-    std::vector<int> unused_points;     // indices of the (finite) points no tool claimed
-    std::size_t points_rejected = 0;    // non-finite position or covariance, ignored
-    std::string message;                // frame-level notes, e.g. the point cap
+    std::vector<ToolResult> tools;    // in the order of the definitions
+    std::vector<int> unused_points;   // indices of the (finite) points no tool claimed
+    std::size_t points_rejected = 0;  // non-finite position or covariance, ignored
+    std::string message;              // frame-level notes, e.g. the point cap
 };
 
 IdentificationResult identifyTools(const std::vector<ToolDefinition>& tools, const std::vector<MeasuredPoint>& points,

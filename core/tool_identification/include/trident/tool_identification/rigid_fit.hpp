@@ -37,8 +37,7 @@ struct RigidFit {
 // At least 3 pairs, not all collinear (in either set). `covariances` is empty or one 3x3 (mm^2)
 // per measured point. Non-finite input or degenerate geometry gives valid == false.
 RigidFit fitRigid(const std::vector<Eigen::Vector3d>& model, const std::vector<Eigen::Vector3d>& measured,
-                  const std::vector<Eigen::Matrix3d>& covariances = {},
-                  Weighting weighting = Weighting::INVERSE_TRACE);
+                  const std::vector<Eigen::Matrix3d>& covariances = {}, Weighting weighting = Weighting::INVERSE_TRACE);
 
 // Predicted covariance (mm^2, tracker frame) of transform * tool_point from the fit's pose
 // covariance (zero when the fit has none).

@@ -54,11 +54,11 @@ struct ValidationIssue {
 };
 
 struct ToolSetValidation {
-    bool ok = true;                           // no reasons
-    double separability_margin_mm = 0.0;      // the margin used
-    std::vector<ValidationIssue> reasons;     // refusals
+    bool ok = true;                        // no reasons
+    double separability_margin_mm = 0.0;   // the margin used
+    std::vector<ValidationIssue> reasons;  // refusals
     std::vector<ValidationIssue> warnings;
-    std::vector<std::string> refused_tools;   // names of the tools with at least one reason
+    std::vector<std::string> refused_tools;  // names of the tools with at least one reason
 
     std::vector<std::string> reasonMessages() const;
 };
