@@ -45,14 +45,8 @@ public:
             }
             next_ = 0;
         }
-        if (rate_hz_ > 0) {
-            const auto due = start_ + std::chrono::duration_cast<trident::SteadyClock::duration>(
-                                          std::chrono::duration<double>(static_cast<double>(played_) / rate_hz_));
-            if (due > trident::SteadyClock::now() + timeout) {
-                std::this_thread::sleep_for(timeout);
-                return std::nullopt;
-            }
-            std::this_thread::sleep_until(due);
+        if (rate_hz_ > 0 && !trident::waitUntilDue(trident::dueTime(start_, played_, rate_hz_), timeout)) {
+            return std::nullopt;
         }
         auto set = trident::frame_io::readTriplet(folder_, indices_[next_++], cameras_);
         const auto now = trident::SteadyClock::now();

@@ -27,15 +27,8 @@ public:
     std::optional<trident::TrackingFrame> nextFrame(std::chrono::milliseconds timeout) override {
         if (!running_) throw trident::DeviceError("simulated_tracker: nextFrame() while stopped");
         const auto& s = simulator_->settings();
-        const auto due = start_ + std::chrono::duration_cast<trident::SteadyClock::duration>(
-                                      std::chrono::duration<double>(static_cast<double>(next_) / s.rate_hz));
-        if (s.realtime) {
-            if (due > trident::SteadyClock::now() + timeout) {
-                std::this_thread::sleep_for(timeout);
-                return std::nullopt;
-            }
-            std::this_thread::sleep_until(due);
-        }
+        const auto due = trident::dueTime(start_, next_, s.rate_hz);
+        if (s.realtime && !trident::waitUntilDue(due, timeout)) return std::nullopt;
         trident::TrackingFrame f = simulator_->frame(next_);
         f.timestamp.time = s.realtime ? due : trident::SteadyClock::now();
         ++next_;
@@ -99,21 +92,12 @@ public:
             std::this_thread::sleep_for(timeout);
             return std::nullopt;
         }
-        const auto due = start_ + std::chrono::duration_cast<trident::SteadyClock::duration>(
-                                      std::chrono::duration<double>(static_cast<double>(next_) / scene_->image.rate_hz));
-        if (realtime_) {
-            if (due > trident::SteadyClock::now() + timeout) {
-                std::this_thread::sleep_for(timeout);
-                return std::nullopt;
-            }
-            std::this_thread::sleep_until(due);
-        }
+        const auto due = trident::dueTime(start_, next_, scene_->image.rate_hz);
+        if (realtime_ && !trident::waitUntilDue(due, timeout)) return std::nullopt;
         auto rendered = simulator_->render(scene_->placed(next_), next_, scene_->faults);
         // Timestamps on the wall clock of this run, keeping any simulated skew between cameras.
         const auto base = realtime_ ? due : trident::SteadyClock::now();
-        const auto offset = base - (trident::SteadyClock::time_point{} +
-                                    std::chrono::duration_cast<trident::SteadyClock::duration>(std::chrono::duration<double>(
-                                        static_cast<double>(next_) / scene_->image.rate_hz)));
+        const auto offset = base - trident::dueTime({}, next_, scene_->image.rate_hz);
         for (auto& [name, f] : rendered.frames.cameras) f.timestamp.time += offset;
         ++next_;
         return std::move(rendered.frames);

@@ -41,13 +41,8 @@ public:
     void stop() override {}
 
     std::optional<trident::TrackingFrame> nextFrame(std::chrono::milliseconds timeout) override {
-        const auto period = std::chrono::duration<double>(1.0 / rate_hz_);
-        const auto due = start_ + std::chrono::duration_cast<trident::SteadyClock::duration>(period * index_);
-        if (due > trident::SteadyClock::now() + timeout) {
-            std::this_thread::sleep_for(timeout);  // nothing due within the timeout
-            return std::nullopt;
-        }
-        std::this_thread::sleep_until(due);
+        const auto due = trident::dueTime(start_, index_, rate_hz_);
+        if (!trident::waitUntilDue(due, timeout)) return std::nullopt;  // nothing due within the timeout
         trident::TrackingFrame frame;
         frame.timestamp = {due, index_};
         const double t = static_cast<double>(index_) / rate_hz_;
