@@ -17,10 +17,16 @@ public:
         const std::string file = root.requiredString("calibration");
         const std::filesystem::path path = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : config.base_dir / file;
         rate_hz_ = root.optionalNumber("rate_hz", 30.0, 0.1, 10000.0);
+        trident::camera::CameraRig rig;
         try {
-            pipeline_.emplace(trident::camera::loadCalibration(path), tools, settings);
+            rig = trident::camera::loadCalibration(path);
         } catch (const trident::ConfigError& e) {
             root.fail("calibration", e.what());
+        }
+        try {
+            pipeline_.emplace(std::move(rig), tools, settings);
+        } catch (const trident::ConfigError& e) {
+            throw trident::ConfigError(config.source + ": /tools", e.what());
         }
     }
 
@@ -42,9 +48,6 @@ public:
         auto frames = source_->grab(timeout);
         if (!frames) return std::nullopt;
         auto result = pipeline_->process(*frames);
-        for (const auto& [name, status] : result.frame.cameras) {
-            if (status == trident::CameraStatus::DESYNC) ++desync_frames_;
-        }
         return std::move(result.frame);
     }
 
@@ -54,7 +57,6 @@ private:
     std::optional<trident::tracking::TrinocularPipeline> pipeline_;
     std::shared_ptr<trident::FrameSource> source_;
     double rate_hz_ = 30.0;
-    std::uint64_t desync_frames_ = 0;
 };
 
 trident::PluginDescriptor describe() {

@@ -95,6 +95,8 @@ void TrinocularPipeline::checkCameras(const FrameSet& frames, PipelineFrame& out
 }
 
 void TrinocularPipeline::detect(const std::vector<const Image*>& images, PipelineFrame& out) {
+    // ROI windows only while every tool is tracked: a tool that is not must be searched for.
+    const bool roi = settings_.roi_mode && last_poses_.size() == tools_.size();
     int seeing = 0;
     for (std::size_t c = 0; c < rig_.cameras.size(); ++c) {
         if (!images[c]) continue;
@@ -102,7 +104,7 @@ void TrinocularPipeline::detect(const std::vector<const Image*>& images, Pipelin
         detection::DetectionResult result;
         if (settings_.opencv_detection) {
             result = detection::detectOpenCV(*images[c], settings_.detection);
-        } else if (settings_.roi_mode && !last_poses_.empty()) {
+        } else if (roi) {
             std::vector<Eigen::Vector2d> predictions;
             for (const auto& tool : tools_) {
                 const auto pose = last_poses_.find(tool.name);

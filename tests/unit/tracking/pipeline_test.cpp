@@ -168,3 +168,21 @@ TEST(Pipeline, RefusesToolSetsItCannotTellApart) {
     iso.markers = {{0, 0, 0}, {60, 0, 0}, {30, 50, 0}};
     EXPECT_THROW(TrinocularPipeline(fx.scene.rig, {iso}), ConfigError);
 }
+
+TEST(Pipeline, RoiModeScansInFullForAToolThatIsNotTracked) {
+    // The reference appears only from frame 3 on: ROI windows around the handpiece alone would never
+    // find it.
+    Fixture fx;
+    tracking::PipelineSettings roi;
+    roi.roi_mode = true;
+    TrinocularPipeline p(fx.scene.rig, fx.scene.tools, roi);
+    for (std::uint64_t i = 0; i < 6; ++i) {
+        Faults f;
+        if (i < 3) {
+            for (int m = 0; m < 4; ++m) f.hidden_markers.insert({"reference", m});
+        }
+        const auto out = p.process(fx.render(i, f).frames);
+        EXPECT_EQ(tool(out, "reference").status, i < 3 ? ToolStatus::MISSING : ToolStatus::OK) << "frame " << i;
+        EXPECT_EQ(tool(out, "handpiece").status, ToolStatus::OK) << "frame " << i;
+    }
+}
