@@ -5,3 +5,5 @@ trident_add_test(cli_test LABEL integration SOURCES cli_test.cpp LIBS trident_ke
 add_dependencies(cli_test trident simulated_tracker good_fixture throws_on_configure throws_on_create)
 trident_add_test(tracking_cli_test LABEL integration SOURCES tracking_cli_test.cpp LIBS trident_kernel)
 add_dependencies(tracking_cli_test trident)
+trident_add_test(calibrate_cli_test LABEL integration SOURCES calibrate_cli_test.cpp LIBS trident_kernel)
+add_dependencies(calibrate_cli_test trident)

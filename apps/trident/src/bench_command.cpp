@@ -221,7 +221,7 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
     double crlb_trace_sum = 0.0;
     std::size_t crlb_n = 0;
     std::vector<std::pair<Eigen::Vector3d, int>> points_for_bound;  // true point, views
-    int mismatched = 0;
+    int mismatched = 0, dropped_views = 0;
     std::uint64_t index = 0;
     auto render = [&](const std::vector<simulation::PlacedTool>& placed, const simulation::Faults& faults) {
         return sim.render(placed, index++, faults);
@@ -233,6 +233,7 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
         const auto r = render(placed, {});
         const auto out = pipeline.process(r.frames);
         const TruthIndex ti{r.truth};
+        dropped_views += out.matches.dropped_views;
         for (const auto& m : out.matches.points) {
             if (m.group >= 0 || m.views() != 3) continue;
             const auto* truth = ti.nearest(m.point.point, 3.0);
@@ -354,6 +355,7 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
              {"crlb_rms_mm", crlb_rms},
              {"ratio_to_crlb", crlb_rms > 0 ? tri.rms() / crlb_rms : 0.0},
              {"unmatched_points", mismatched},
+             {"triples_with_dropped_view", dropped_views},
              {"pair_rms_mm", json::object()},
              {"mismatches", {{"trinocular", trap_tri}, {"binocular", trap_bin}, {"trap_points", trap_points}}},
              {"blocked_camera_rms_mm", blocked},

@@ -17,5 +17,6 @@ Runner addRunCommand(CLI::App& app);
 Runner addTrackCommand(CLI::App& app);
 Runner addSimulateCommand(CLI::App& app);
 Runner addBenchCommand(CLI::App& app);
+Runner addCalibrateCommand(CLI::App& app);
 
 }  // namespace trident::cli

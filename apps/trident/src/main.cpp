@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
     add(cli::addTrackCommand(app));
     add(cli::addSimulateCommand(app));
     add(cli::addBenchCommand(app));
+    add(cli::addCalibrateCommand(app));
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

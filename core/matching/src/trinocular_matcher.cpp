@@ -213,6 +213,20 @@ MatchResult matchAndTriangulate(const CameraRig& rig, const std::vector<std::vec
             if (!m.point.ok()) continue;
             used[L][static_cast<std::size_t>(t.i)] = used[M][static_cast<std::size_t>(t.j)] =
                 used[R][static_cast<std::size_t>(t.k)] = true;
+            // A view far off the common point (a blob merged with another LED, a reflection on the
+            // LED) is dropped; the other two views give the point.
+            std::size_t worst = 0;
+            for (std::size_t r = 1; r < m.point.residuals.size(); ++r) {
+                if (m.point.residuals[r].residual_px.norm() > m.point.residuals[worst].residual_px.norm()) worst = r;
+            }
+            if (m.point.residuals[worst].residual_px.norm() > s.max_view_residual_px) {
+                idx[m.point.residuals[worst].camera] = -1;
+                MatchedPoint pair = makePoint(rig, det, idx, s);
+                if (!pair.point.ok() || pair.point.rms_px > s.max_pair_rms_px) continue;
+                out.points.push_back(std::move(pair));
+                ++out.dropped_views;
+                continue;
+            }
             out.points.push_back(std::move(m));
             ++out.trinocular;
         }

@@ -23,6 +23,7 @@ struct MatchSettings {
     double transfer_tolerance_px = 2.0;   // distance to the predicted third-view point
     double min_line_angle_deg = 3.0;      // below this, eq. 8's intersection is replaced by transfer
     double max_pair_rms_px = 2.0;         // a triangulated pair with a larger reprojection RMS is dropped
+    double max_view_residual_px = 0.5;    // a triple view off by more (e.g. two LEDs merged in it) is dropped
     double sigma_px = 0.05;               // centroid noise, for the covariance of each point
     bool binocular = true;                // match leftovers by camera pairs
     std::size_t max_candidates = 2000;    // bound on candidate pairs per camera pair (drapes, sunlight)
@@ -38,6 +39,7 @@ struct MatchedPoint {
 struct MatchResult {
     std::vector<MatchedPoint> points;
     int trinocular = 0;          // points from three views
+    int dropped_views = 0;       // triples that lost an outlying view (kept as two-view points)
     int binocular = 0;           // unique points from two views
     int ambiguous_groups = 0;    // groups of alternative pair hypotheses
     bool truncated = false;      // max_candidates was reached: some leftovers were not matched
