@@ -305,7 +305,7 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
         }
     }
     // 3. One camera blocked: every tool still tracked (DEGRADED), marker RMS from the other two.
-    json blocked = json::object(), blocked_tracked = json::object();
+    json blocked = json::object(), blocked_tracked = json::object(), blocked_statuses = json::object();
     for (const auto& cam : rig.cameras) {
         simulation::Faults faults;
         faults.blocked_cameras = {cam.name()};
@@ -318,6 +318,8 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
             const auto out = pipeline.process(r.frames);
             for (const auto& t : out.frame.tools) {
                 ++total;
+                auto& count = blocked_statuses[cam.name()][std::string(toString(t.status))];
+                count = count.is_null() ? 1 : count.get<int>() + 1;
                 if (t.status == ToolStatus::DEGRADED) ++tracked;
                 if (!t.pose || t.status != ToolStatus::DEGRADED) continue;
                 for (const auto& tool : scene.tools) {
@@ -360,6 +362,7 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
              {"mismatches", {{"trinocular", trap_tri}, {"binocular", trap_bin}, {"trap_points", trap_points}}},
              {"blocked_camera_rms_mm", blocked},
              {"blocked_camera_tracked_fraction", blocked_tracked},
+             {"blocked_camera_statuses", blocked_statuses},
              {"tip_rms_mm", tip.rms()},
              {"tip", tip.toJson()},
              {"parameters",
