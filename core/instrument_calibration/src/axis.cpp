@@ -10,11 +10,7 @@
 namespace trident::instrument_calibration {
 namespace {
 
-std::string fmt(double v) {
-    std::ostringstream s;
-    s << v;
-    return s.str();
-}
+std::string fmt(double v) { return formatNumber(v); }
 
 constexpr double kMinTipDistanceMm = 1e-3;
 

@@ -9,11 +9,7 @@
 namespace trident::instrument_calibration {
 namespace {
 
-std::string fmt(double v) {
-    std::ostringstream s;
-    s << v;
-    return s.str();
-}
+std::string fmt(double v) { return formatNumber(v); }
 
 DrillCalibration fit(std::vector<Eigen::Vector3d> model, std::vector<Eigen::Vector3d> tool, bool artificial) {
     for (std::size_t i = 0; i < model.size(); ++i) {

@@ -8,14 +8,12 @@
 #include "trident/instrument_calibration/drill.hpp"
 #include "trident/sdk/errors.hpp"
 
+#include "trident/instrument_calibration/refusal.hpp"
+
 namespace trident::instrument_calibration {
 namespace {
 
-std::string fmt(double v) {
-    std::ostringstream s;
-    s << v;
-    return s.str();
-}
+std::string fmt(double v) { return formatNumber(v); }
 
 config::Json vec(const Eigen::Vector3d& v) { return config::Json::array({v.x(), v.y(), v.z()}); }
 

@@ -383,44 +383,10 @@ PivotResult calibratePivot(const std::vector<Eigen::Isometry3d>& poses, const Pi
     throw CalibrationRefused(RefusalReason::INVALID_INPUT, "unknown pivot calibration method");
 }
 
-Eigen::Vector3d sphereCentre(const std::vector<std::vector<Eigen::Vector3d>>& frames, double rank_tolerance,
-                             SphereReference reference) {
-    if (frames.size() < 2) {
-        throw CalibrationRefused(RefusalReason::TOO_FEW_SAMPLES,
-                                 "the sphere fit (eqs. 10-12) needs at least 2 marker frames, got " +
-                                     std::to_string(frames.size()),
-                                 static_cast<double>(frames.size()), 2.0);
-    }
-    const std::size_t m = frames.front().size();
-    if (m == 0) throw CalibrationRefused(RefusalReason::INVALID_INPUT, "the sphere fit needs at least one marker");
-    for (std::size_t j = 0; j < frames.size(); ++j) {
-        if (frames[j].size() != m) {
-            throw CalibrationRefused(RefusalReason::INVALID_INPUT, "marker frame " + std::to_string(j) + " has " +
-                                                                       std::to_string(frames[j].size()) +
-                                                                       " markers, frame 0 has " + std::to_string(m));
-        }
-        for (std::size_t i = 0; i < m; ++i) {
-            if (!frames[j][i].allFinite()) {
-                throw CalibrationRefused(RefusalReason::NON_FINITE_INPUT,
-                                         "marker " + std::to_string(i) + " of frame " + std::to_string(j) +
-                                             " (0-based) is not finite",
-                                         static_cast<double>(j));
-            }
-        }
-    }
-    const Solve s = solveSphere(frames, reference);
-    if (!(s.relative_min_sv >= rank_tolerance)) {
-        throw CalibrationRefused(RefusalReason::RANK_DEFICIENT,
-                                 "the sphere system G (eq. 11) is rank-deficient (smallest / largest singular value " +
-                                     fmt(s.relative_min_sv) + ", tolerance " + fmt(rank_tolerance) +
-                                     "): the markers do not move over a sphere",
-                                 s.relative_min_sv, rank_tolerance);
-    }
-    return s.pivot;
-}
+namespace {
 
-PivotResult calibratePivotFromMarkers(const std::vector<std::vector<Eigen::Vector3d>>& frames,
-                                      const PivotOptions& options, const std::vector<Eigen::Vector3d>& model) {
+// Every marker frame holds the same number of finite markers; returns that number.
+std::size_t checkMarkerFrames(const std::vector<std::vector<Eigen::Vector3d>>& frames) {
     const std::size_t m = frames.empty() ? 0 : frames.front().size();
     for (std::size_t j = 0; j < frames.size(); ++j) {
         if (frames[j].size() != m) {
@@ -437,6 +403,35 @@ PivotResult calibratePivotFromMarkers(const std::vector<std::vector<Eigen::Vecto
             }
         }
     }
+    return m;
+}
+
+}  // namespace
+
+Eigen::Vector3d sphereCentre(const std::vector<std::vector<Eigen::Vector3d>>& frames, double rank_tolerance,
+                             SphereReference reference) {
+    if (frames.size() < 2) {
+        throw CalibrationRefused(RefusalReason::TOO_FEW_SAMPLES,
+                                 "the sphere fit (eqs. 10-12) needs at least 2 marker frames, got " +
+                                     std::to_string(frames.size()),
+                                 static_cast<double>(frames.size()), 2.0);
+    }
+    const std::size_t m = checkMarkerFrames(frames);
+    if (m == 0) throw CalibrationRefused(RefusalReason::INVALID_INPUT, "the sphere fit needs at least one marker");
+    const Solve s = solveSphere(frames, reference);
+    if (!(s.relative_min_sv >= rank_tolerance)) {
+        throw CalibrationRefused(RefusalReason::RANK_DEFICIENT,
+                                 "the sphere system G (eq. 11) is rank-deficient (smallest / largest singular value " +
+                                     fmt(s.relative_min_sv) + ", tolerance " + fmt(rank_tolerance) +
+                                     "): the markers do not move over a sphere",
+                                 s.relative_min_sv, rank_tolerance);
+    }
+    return s.pivot;
+}
+
+PivotResult calibratePivotFromMarkers(const std::vector<std::vector<Eigen::Vector3d>>& frames,
+                                      const PivotOptions& options, const std::vector<Eigen::Vector3d>& model) {
+    const std::size_t m = checkMarkerFrames(frames);
     checkCount(frames.size(), options, "marker frames");
     if (m < 3) {
         throw CalibrationRefused(RefusalReason::INVALID_INPUT,

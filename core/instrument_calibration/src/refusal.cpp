@@ -1,5 +1,7 @@
 #include "trident/instrument_calibration/refusal.hpp"
 
+#include <sstream>
+
 namespace trident::instrument_calibration {
 
 std::string_view toString(RefusalReason reason) {
@@ -16,5 +18,11 @@ std::string_view toString(RefusalReason reason) {
 CalibrationRefused::CalibrationRefused(RefusalReason reason, const std::string& message, double measured,
                                        double required)
     : Error(message), reason_(reason), measured_(measured), required_(required) {}
+
+std::string formatNumber(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+}
 
 }  // namespace trident::instrument_calibration

@@ -39,4 +39,7 @@ private:
     double required_;
 };
 
+// A number as the messages print it (ostream default format).
+std::string formatNumber(double v);
+
 }  // namespace trident::instrument_calibration
