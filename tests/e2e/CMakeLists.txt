@@ -13,5 +13,7 @@ set_tests_properties(e2e.simulator_site_headless PROPERTIES LABELS e2e TIMEOUT 6
 add_test(NAME e2e.simulated_images_site_headless
     COMMAND $<TARGET_FILE:trident> run ${PROJECT_SOURCE_DIR}/resources/sites/simulator_images.json --headless --duration 2.5)
 set_tests_properties(e2e.simulated_images_site_headless PROPERTIES LABELS e2e TIMEOUT 60
-    PASS_REGULAR_EXPRESSION "t=2\\.0s.*cameras: left=OK middle=OK right=OK.*handpiece OK .*reference OK"
+    # Both tools tracked in the last second (a non-zero rate); under the sanitizers rendering is slower
+    # than 10 Hz, so the pose on display may already be STALE, as it should be.
+    PASS_REGULAR_EXPRESSION "cameras: left=OK middle=OK right=OK  \\| handpiece (OK|STALE) [1-9][0-9.]* Hz.*\\| reference (OK|STALE) [1-9]"
     ENVIRONMENT "XDG_STATE_HOME=${CMAKE_BINARY_DIR}/tests/state")
