@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "refusal_of.hpp"
+
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
@@ -55,16 +57,7 @@ ic::MarkerSnapshot snapshot(const Truth& t, const Eigen::Isometry3d& pose, const
     return s;
 }
 
-template <class F>
-ic::CalibrationRefused refusalOf(F&& f) {
-    try {
-        f();
-    } catch (const ic::CalibrationRefused& e) {
-        return e;
-    }
-    ADD_FAILURE() << "expected a CalibrationRefused";
-    return ic::CalibrationRefused(ic::RefusalReason::INVALID_INPUT, "none");
-}
+using trident::test::refusalOf;
 
 }  // namespace
 

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "refusal_of.hpp"
+
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
@@ -33,17 +35,7 @@ ic::PivotSimulation noiseless() {
 
 double tipError(const ic::PivotResult& r, const ic::PivotSimulation& s) { return (r.tip_offset_mm - s.tip_mm).norm(); }
 
-// The refusal `f` throws (fails the test when it throws nothing or something else).
-template <class F>
-ic::CalibrationRefused refusalOf(F&& f) {
-    try {
-        f();
-    } catch (const ic::CalibrationRefused& e) {
-        return e;
-    }
-    ADD_FAILURE() << "expected a CalibrationRefused";
-    return ic::CalibrationRefused(ic::RefusalReason::INVALID_INPUT, "none");
-}
+using trident::test::refusalOf;
 
 ::testing::AssertionResult contains(const std::string& text, const std::string& part) {
     if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
