@@ -7,7 +7,9 @@ packages=(
     g++ cmake ninja-build pkg-config ccache git python3
     # libraries
     libeigen3-dev libboost-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libssl-dev
-    libopencv-dev
+    libopencv-dev libopencv-contrib-dev libdcmtk-dev libceres-dev
+    # DICOM robustness corpus (the test files of pydicom)
+    python3-pydicom
     # tests and benchmarks
     libgtest-dev libgmock-dev libbenchmark-dev
 )

@@ -12,6 +12,7 @@ target_include_directories(trident_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(trident_kernel
     PUBLIC trident_sdk trident_config
     PRIVATE Boost::headers OpenSSL::Crypto spdlog::spdlog ${CMAKE_DL_LIBS})
-target_compile_definitions(trident_kernel PRIVATE BOOST_DLL_USE_STD_FS)
+target_compile_definitions(trident_kernel PRIVATE BOOST_DLL_USE_STD_FS
+    TRIDENT_SOURCE_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
 target_link_libraries(trident_kernel PUBLIC spdlog::spdlog)
 trident_own_target(trident_kernel)

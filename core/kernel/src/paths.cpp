@@ -13,4 +13,10 @@ std::filesystem::path bundledPluginDir() {
     return (executableDir() / ".." / "lib" / "trident" / "plugins").lexically_normal();
 }
 
+std::filesystem::path resourceDir() {
+    const auto installed = (executableDir() / ".." / "share" / "trident").lexically_normal();
+    if (std::filesystem::is_directory(installed / "implants")) return installed;
+    return TRIDENT_SOURCE_RESOURCE_DIR;
+}
+
 }  // namespace trident::kernel

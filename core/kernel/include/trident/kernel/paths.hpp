@@ -9,5 +9,8 @@ namespace trident::kernel {
 std::filesystem::path executableDir();
 // The plugin folder beside the binary: <bin>/../lib/trident/plugins (build tree and install alike).
 std::filesystem::path bundledPluginDir();
+// The resources (sites, tools, implant library, fiducial layouts): <bin>/../share/trident when installed,
+// else the source tree's resources/ (a build tree).
+std::filesystem::path resourceDir();
 
 }  // namespace trident::kernel
