@@ -1,0 +1,285 @@
+// Round trip: small CT series written with DCMTK (known geometry, analytic HU field) read back.
+// GCC 12 warns falsely on `"literal" + std::string` at -O3 (GCC bug 105329).
+#pragma GCC diagnostic ignored "-Wrestrict"
+#include <dcmtk/dcmdata/dcrleerg.h>
+#include <dcmtk/dcmjpeg/djencode.h>
+#include <dcmtk/dcmjpls/djencode.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <fstream>
+#include <random>
+
+#include "dicom_writer.hpp"
+#include "trident/dicom/series.hpp"
+#include "trident/sdk/errors.hpp"
+
+namespace fs = std::filesystem;
+using trident::test::SliceSpec;
+using trident::test::linearField;
+
+namespace {
+
+class DicomSeries : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() /
+               ("trident_dicom_" + std::to_string(::getpid()) + "_" +
+                ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+
+    // A stack of `n` slices from `origin`, `step` apart (a vector: it may be off the normal).
+    std::vector<SliceSpec> stack(int n, const Eigen::Vector3d& origin, const Eigen::Vector3d& step,
+                                 const Eigen::Matrix3d& rot = Eigen::Matrix3d::Identity()) const {
+        std::vector<SliceSpec> s(static_cast<std::size_t>(n));
+        for (int k = 0; k < n; ++k) {
+            auto& sl = s[static_cast<std::size_t>(k)];
+            sl.row = rot.col(0);
+            sl.col = rot.col(1);
+            sl.position = origin + k * step;
+            sl.instance = k + 1;
+        }
+        return s;
+    }
+    // Written in a shuffled order under shuffled names.
+    void write(const std::vector<SliceSpec>& slices, E_TransferSyntax xfer = EXS_LittleEndianExplicit) const {
+        std::vector<std::size_t> order(slices.size());
+        for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+        std::shuffle(order.begin(), order.end(), std::mt19937(7));
+        for (std::size_t i = 0; i < order.size(); ++i) {
+            trident::test::writeSlice(dir_ / ("im" + std::to_string(i) + ".dcm"), slices[order[i]], linearField, xfer);
+        }
+    }
+
+    fs::path dir_;
+};
+
+Eigen::Vector3d lps(const trident::Volume& v, double i, double j, double k) {
+    return v.origin + v.direction * v.spacing.asDiagonal() * Eigen::Vector3d(i, j, k);
+}
+
+std::int16_t at(const trident::Volume& v, int i, int j, int k) {
+    return v.voxels[(static_cast<std::size_t>(k) * v.dims.y() + j) * v.dims.x() + i];
+}
+
+// Largest |volume - field| over the voxels that are not padding; counts the compared voxels.
+double maxFieldError(const trident::Volume& v, int& compared, std::int16_t pad = -1024) {
+    double worst = 0;
+    compared = 0;
+    for (int k = 0; k < v.dims.z(); ++k)
+        for (int j = 0; j < v.dims.y(); ++j)
+            for (int i = 0; i < v.dims.x(); ++i) {
+                const auto value = at(v, i, j, k);
+                if (value == pad) continue;
+                ++compared;
+                worst = std::max(worst, std::abs(value - linearField(lps(v, i, j, k))));
+            }
+    return worst;
+}
+
+bool hasWarning(const std::vector<std::string>& w, const std::string& what) {
+    return std::any_of(w.begin(), w.end(), [&](const std::string& s) { return s.find(what) != std::string::npos; });
+}
+
+Eigen::Matrix3d oblique() {
+    return (Eigen::AngleAxisd(0.35, Eigen::Vector3d(0.3, 1.0, 0.2).normalized()) *
+            Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()))
+        .toRotationMatrix();
+}
+
+}  // namespace
+
+TEST_F(DicomSeries, ObliqueRegularSeriesKeepsItsGeometry) {
+    const Eigen::Matrix3d rot = oblique();
+    const Eigen::Vector3d origin(-20.0, 35.0, 12.5);
+    write(stack(6, origin, 2.5 * rot.col(2), rot));
+    const auto series = trident::dicom::scanFolder(dir_);
+    ASSERT_EQ(series.size(), 1u);
+    const auto& s = series[0];
+    EXPECT_TRUE(s.refusal.empty()) << s.refusal;
+    EXPECT_FALSE(s.resampled);
+    EXPECT_EQ(s.dims, Eigen::Vector3i(16, 12, 6));
+    EXPECT_EQ(s.slices, 6);
+    EXPECT_NEAR(s.min_slice_gap_mm, 2.5, 1e-6);
+    EXPECT_NEAR(s.max_slice_gap_mm, 2.5, 1e-6);
+    EXPECT_NEAR(s.gantry_tilt_deg, 0.0, 1e-6);
+    EXPECT_EQ(s.modality, "CT");
+    EXPECT_EQ(s.series_uid, "1.2.826.0.1.3680043.2.1125.99.1");
+
+    const auto v = trident::dicom::loadSeries(dir_);
+    EXPECT_EQ(v.dims, Eigen::Vector3i(16, 12, 6));
+    EXPECT_TRUE(v.spacing.isApprox(Eigen::Vector3d(0.8, 0.6, 2.5), 1e-9));
+    EXPECT_TRUE(v.origin.isApprox(origin, 1e-9));
+    EXPECT_TRUE(v.direction.isApprox(rot, 1e-8)) << v.direction;
+    ASSERT_EQ(v.voxels.size(), 16u * 12u * 6u);
+    int n = 0;
+    EXPECT_LE(maxFieldError(v, n), 0.5);  // stored values are the field rounded at the voxel centres
+    EXPECT_EQ(n, 16 * 12 * 6);
+    // HU range from the field at the corners (linear: extremes at corners).
+    double lo = 1e9, hi = -1e9;
+    for (int c = 0; c < 8; ++c) {
+        const double f = linearField(lps(v, (c & 1) * 15, ((c >> 1) & 1) * 11, ((c >> 2) & 1) * 5));
+        lo = std::min(lo, f);
+        hi = std::max(hi, f);
+    }
+    EXPECT_NEAR(s.hu_min, lo, 0.5);
+    EXPECT_NEAR(s.hu_max, hi, 0.5);
+}
+
+TEST_F(DicomSeries, MissingSliceIsReportedAndFilledOnARegularGrid) {
+    auto slices = stack(7, Eigen::Vector3d(5, -3, -40), Eigen::Vector3d(0, 0, 2.0));
+    slices.erase(slices.begin() + 3);
+    write(slices);
+    const auto info = trident::dicom::scanFolder(dir_).at(0);
+    EXPECT_TRUE(hasWarning(info.warnings, "missing slices: about 1")) << ::testing::PrintToString(info.warnings);
+    EXPECT_TRUE(info.resampled);
+    EXPECT_NEAR(info.min_slice_gap_mm, 2.0, 1e-6);
+    EXPECT_NEAR(info.max_slice_gap_mm, 4.0, 1e-6);
+    const auto v = trident::dicom::loadSeries(dir_);
+    EXPECT_EQ(v.dims, Eigen::Vector3i(16, 12, 7));
+    EXPECT_NEAR(v.spacing.z(), 2.0, 1e-9);
+    EXPECT_TRUE(v.origin.isApprox(Eigen::Vector3d(5, -3, -40), 1e-9));
+    int n = 0;
+    EXPECT_LE(maxFieldError(v, n), 1.0);
+    EXPECT_EQ(n, 16 * 12 * 7);
+    EXPECT_TRUE(hasWarning(v.warnings, "resampled onto a regular grid"));
+
+    trident::dicom::LoadOptions strict;
+    strict.allow_resample = false;
+    try {
+        (void)trident::dicom::loadSeries(dir_, "", strict);
+        FAIL() << "uneven series loaded with resampling disabled";
+    } catch (const trident::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("uneven slice spacing"), std::string::npos) << e.what();
+    }
+}
+
+TEST_F(DicomSeries, DuplicatePositionKeepsTheFirstInstance) {
+    auto slices = stack(4, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 1.5));
+    write(slices);
+    SliceSpec dup = slices[2];
+    dup.instance = 9;
+    trident::test::writeSlice(dir_ / "dup.dcm", dup, [](const Eigen::Vector3d&) { return 2000.0; });
+    const auto info = trident::dicom::scanFolder(dir_).at(0);
+    EXPECT_EQ(info.slices, 5);
+    EXPECT_TRUE(hasWarning(info.warnings, "duplicate slice positions: 1")) << ::testing::PrintToString(info.warnings);
+    EXPECT_TRUE(hasWarning(info.warnings, "dup.dcm"));
+    EXPECT_FALSE(info.resampled);
+    const auto v = trident::dicom::loadSeries(dir_);
+    EXPECT_EQ(v.dims, Eigen::Vector3i(16, 12, 4));
+    int n = 0;
+    EXPECT_LE(maxFieldError(v, n), 0.5);
+    EXPECT_EQ(n, 16 * 12 * 4);
+}
+
+TEST_F(DicomSeries, GantryTiltIsMeasuredAndTheShearRemoved) {
+    const double tilt = 15.0 * M_PI / 180.0;
+    // Axial slices whose origins step 2 mm in z and 2 tan(15 deg) mm in y: a sheared stack.
+    write(stack(8, Eigen::Vector3d(-6, -4, 10), Eigen::Vector3d(0, 2.0 * std::tan(tilt), 2.0)));
+    const auto info = trident::dicom::scanFolder(dir_).at(0);
+    EXPECT_NEAR(info.gantry_tilt_deg, 15.0, 1e-3);
+    EXPECT_TRUE(info.resampled);
+    EXPECT_TRUE(hasWarning(info.warnings, "gantry tilt"));
+    const auto v = trident::dicom::loadSeries(dir_);
+    EXPECT_TRUE(v.direction.isApprox(Eigen::Matrix3d::Identity(), 1e-12));
+    EXPECT_NEAR(v.spacing.z(), 2.0, 1e-9);
+    // The grid covers every slice: y from the first origin to the last slice's far edge.
+    const double shift = 7 * 2.0 * std::tan(tilt);
+    EXPECT_NEAR(v.origin.y(), -4.0, 1e-9);
+    EXPECT_GE(v.origin.y() + (v.dims.y() - 1) * v.spacing.y(), -4.0 + shift + 11 * 0.6 - 1e-9);
+    int n = 0;
+    EXPECT_LE(maxFieldError(v, n), 1.0);
+    EXPECT_GE(n, 16 * 12 * 8);  // every acquired sample position is in the grid
+    // Without shear removal, voxel (i, j, 7) would hold the last slice's pixel (i, j); it does not.
+    EXPECT_GT(std::abs(at(v, 3, 3, 7) - linearField(Eigen::Vector3d(-6 + 3 * 0.8, -4 + 3 * 0.6, 24))), 5.0);
+
+    trident::dicom::LoadOptions strict;
+    strict.allow_resample = false;
+    EXPECT_THROW((void)trident::dicom::loadSeries(dir_, "", strict), trident::ConfigError);
+    const auto refused = trident::dicom::scan(dir_, strict).series.at(0);
+    EXPECT_NE(refused.refusal.find("gantry tilt 15.00 deg"), std::string::npos) << refused.refusal;
+}
+
+TEST_F(DicomSeries, MixedOrientationsAreRefused) {
+    auto slices = stack(3, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 1));
+    slices[1].row = Eigen::Vector3d::UnitY();
+    slices[1].col = Eigen::Vector3d::UnitZ();
+    write(slices);
+    const auto info = trident::dicom::scanFolder(dir_).at(0);
+    EXPECT_NE(info.refusal.find("mixed orientations"), std::string::npos) << info.refusal;
+    try {
+        (void)trident::dicom::loadSeries(dir_);
+        FAIL() << "mixed orientations loaded";
+    } catch (const trident::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("mixed orientations"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find(dir_.string()), std::string::npos) << e.what();
+    }
+}
+
+TEST_F(DicomSeries, EnhancedMultiFrameCt) {
+    const Eigen::Matrix3d rot = oblique();
+    auto slices = stack(5, Eigen::Vector3d(1, 2, 3), 1.25 * rot.col(2), rot);
+    std::reverse(slices.begin(), slices.end());  // frames stored top-down
+    for (std::size_t k = 0; k < slices.size(); ++k) slices[k].intercept = -1000.0 - 10.0 * static_cast<double>(k);
+    trident::test::writeEnhanced(dir_ / "enhanced.dcm", slices, linearField);
+    const auto v = trident::dicom::loadSeries(dir_ / "enhanced.dcm");
+    EXPECT_EQ(v.dims, Eigen::Vector3i(16, 12, 5));
+    EXPECT_TRUE(v.origin.isApprox(Eigen::Vector3d(1, 2, 3), 1e-9)) << v.origin.transpose();
+    EXPECT_TRUE(v.direction.isApprox(rot, 1e-8));
+    EXPECT_NEAR(v.spacing.z(), 1.25, 1e-9);
+    int n = 0;
+    EXPECT_LE(maxFieldError(v, n), 0.5);
+    EXPECT_EQ(n, 16 * 12 * 5);
+}
+
+TEST_F(DicomSeries, CompressedTransferSyntaxesDecodeToTheSameVolume) {
+    DcmRLEEncoderRegistration::registerCodecs();
+    DJLSEncoderRegistration::registerCodecs();
+    DJEncoderRegistration::registerCodecs();
+    const auto slices = stack(3, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 3.0));
+    write(slices);
+    const auto reference = trident::dicom::loadSeries(dir_);
+    for (const E_TransferSyntax xfer : {EXS_RLELossless, EXS_JPEGLSLossless, EXS_JPEGProcess14SV1}) {
+        SCOPED_TRACE(DcmXfer(xfer).getXferName());
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+        write(slices, xfer);
+        const auto info = trident::dicom::scanFolder(dir_).at(0);
+        EXPECT_NE(info.transfer_syntax.find(DcmXfer(xfer).getXferID()), std::string::npos) << info.transfer_syntax;
+        const auto v = trident::dicom::loadSeries(dir_);
+        EXPECT_EQ(v.dims, reference.dims);
+        EXPECT_EQ(v.voxels, reference.voxels);
+    }
+}
+
+TEST_F(DicomSeries, SeriesSelectionAndErrors) {
+    auto a = stack(4, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 1));
+    auto b = stack(2, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 2));
+    for (auto& s : b) s.series_uid = "1.2.3.4.2";
+    write(a);
+    for (std::size_t k = 0; k < b.size(); ++k) trident::test::writeSlice(dir_ / ("b" + std::to_string(k)), b[k], linearField);
+    std::ofstream(dir_ / "notes.txt") << "not a DICOM file\n";
+    const auto scan = trident::dicom::scan(dir_);
+    ASSERT_EQ(scan.series.size(), 2u);
+    EXPECT_EQ(scan.series[0].slices, 4);  // largest first
+    ASSERT_EQ(scan.skipped.size(), 1u);
+    EXPECT_EQ(scan.skipped[0].file.filename(), "notes.txt");
+    EXPECT_EQ(trident::dicom::loadSeries(dir_).dims.z(), 4);
+    EXPECT_EQ(trident::dicom::loadSeries(dir_, "1.2.3.4.2").dims.z(), 2);
+    EXPECT_THROW((void)trident::dicom::loadSeries(dir_, "9.9.9"), trident::ConfigError);
+    EXPECT_THROW((void)trident::dicom::loadSeries(dir_ / "absent"), trident::ConfigError);
+    try {
+        (void)trident::dicom::loadSeries(dir_ / "notes.txt");
+        FAIL();
+    } catch (const trident::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("notes.txt"), std::string::npos) << e.what();
+    }
+    const auto j = trident::dicom::toJson(scan);
+    EXPECT_EQ(j["series"][0]["dims"], nlohmann::json({16, 12, 4}));
+    EXPECT_EQ(j["series"][0]["loadable"], true);
+    EXPECT_EQ(j["skipped"][0]["file"], (dir_ / "notes.txt").string());
+}
