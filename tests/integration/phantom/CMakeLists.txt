@@ -1,0 +1,2 @@
+trident_add_test(phantom_cli_test LABEL integration SOURCES phantom_cli_test.cpp LIBS trident_phantom)
+add_dependencies(phantom_cli_test trident)
