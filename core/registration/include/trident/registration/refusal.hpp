@@ -1,0 +1,38 @@
+#pragma once
+// How registration refuses: a RegistrationRefused (a trident::ConfigError, so the shell exits with
+// 2) whose what() is a complete sentence and whose reason() lets a caller react.
+#include <string>
+#include <string_view>
+
+#include "trident/sdk/errors.hpp"
+
+namespace trident::registration {
+
+enum class RefusalReason {
+    TOO_FEW_POINTS,     // fewer than 3 fiducials
+    COUNT_MISMATCH,     // fixed and moving sets of different sizes
+    NON_FINITE_INPUT,   // a NaN or infinite coordinate
+    COLLINEAR,          // fiducials (nearly) on one line
+    NO_CORRESPONDENCE,  // no consistent pairing found (or layout beads missing)
+    AMBIGUOUS,          // two different pairings fit equally well (symmetric layout)
+    INVALID_INPUT,      // anything else (bad option value, empty volume, ...)
+};
+
+std::string_view toString(RefusalReason reason);
+
+class RegistrationRefused : public ConfigError {
+public:
+    RegistrationRefused(RefusalReason reason, const std::string& message, std::string where = "")
+        : ConfigError(std::move(where), message), reason_(reason) {}
+    RefusalReason reason() const noexcept { return reason_; }
+
+private:
+    RefusalReason reason_;
+};
+
+// A number as the messages print it (up to 4 significant digits after rounding to 0.001).
+std::string formatNumber(double v);
+// "(x, y, z)" with formatNumber.
+std::string formatPoint(double x, double y, double z);
+
+}  // namespace trident::registration

@@ -1,0 +1,3 @@
+trident_add_test(registration_cli_test LABEL integration SOURCES register_cli_test.cpp registration_plugin_test.cpp
+    LIBS trident_kernel trident_registration)
+add_dependencies(registration_cli_test trident fiducial_registration)

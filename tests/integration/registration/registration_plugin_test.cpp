@@ -1,0 +1,77 @@
+// The fiducial_registration plugin through the registry: kind, configuration, frames.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <filesystem>
+
+#include "trident/kernel/plugin_registry.hpp"
+
+using namespace trident;
+
+namespace {
+
+const std::filesystem::path kPlugin = std::filesystem::path(TRIDENT_PLUGIN_DIR) / "fiducial_registration.so";
+
+RegistrationInput input(const std::string& moving_frame = "reference") {
+    const std::vector<Eigen::Vector3d> image = {{-25, 0, 0}, {-20, 18, 4}, {-6, 30, 0}, {9, 29, 5}, {21, 17, -2}};
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.rotate(Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitZ()));
+    t.pretranslate(Eigen::Vector3d(5, 6, 7));
+    RegistrationInput in;
+    for (const auto& p : image) {
+        in.fixed.push_back({"image", p});
+        in.moving.push_back({moving_frame, t.inverse() * p});
+    }
+    in.targets.push_back({"image", Eigen::Vector3d(0, 15, -15)});
+    return in;
+}
+
+PluginConfig params(const std::string& json) {
+    PluginConfig c;
+    c.params_json = json;
+    c.source = "site.json";
+    c.pointer = "/registration/params";
+    return c;
+}
+
+}  // namespace
+
+TEST(RegistrationPlugin, RegistersThroughTheSdkInterface) {
+    kernel::PluginRegistry r;
+    ASSERT_TRUE(r.load(kPlugin)) << (r.refused().empty() ? "" : r.refused()[0].reason);
+    ASSERT_EQ(r.loaded().size(), 1u);
+    EXPECT_EQ(r.loaded()[0].kinds, std::vector<PluginKind>{PluginKind::Registration});
+    auto method = r.createRegistration("fiducial_registration");
+    method->configure(params(R"({"fle_mm": 0.3, "outlier_factor": 3})"));
+    const auto res = method->registerPoints(input());
+    EXPECT_EQ(res.moving_to_fixed.from(), "reference");
+    EXPECT_EQ(res.moving_to_fixed.to(), "image");
+    EXPECT_LT(res.fre_rms_mm, 1e-9);
+    ASSERT_EQ(res.fre_mm.size(), 5u);
+    ASSERT_EQ(res.predicted_tre_mm.size(), 1u);
+    EXPECT_GT(res.predicted_tre_mm[0], 0.3 / std::sqrt(5.0));
+    EXPECT_LT((res.moving_to_fixed.applyToPoint(input().moving[2].p) - input().fixed[2].p).norm(), 1e-9);
+}
+
+TEST(RegistrationPlugin, NamesBadParametersAndMixedFrames) {
+    kernel::PluginRegistry r;
+    ASSERT_TRUE(r.load(kPlugin));
+    auto method = r.createRegistration("fiducial_registration");
+    try {
+        method->configure(params(R"({"fle": 0.3})"));
+        ADD_FAILURE() << "an unknown key was accepted";
+    } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("site.json"), std::string::npos) << e.what();
+    }
+    method->configure(params("{}"));
+    auto in = input();
+    in.moving[3].frame = "tracker";
+    EXPECT_THROW(method->registerPoints(in), FrameMismatchError);
+    in = input();
+    in.targets[0].frame = "reference";
+    EXPECT_THROW(method->registerPoints(in), FrameMismatchError);
+    in = input();
+    in.fixed.resize(2);
+    in.moving.resize(2);
+    EXPECT_THROW(method->registerPoints(in), ConfigError);
+}
