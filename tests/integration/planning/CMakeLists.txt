@@ -1,0 +1,2 @@
+trident_add_test(planning_cli_test LABEL integration SOURCES planning_cli_test.cpp LIBS trident_planning)
+add_dependencies(planning_cli_test trident implant_planner)
