@@ -1,0 +1,81 @@
+// trident report --plan P.json --actual A.json --out DIR [--label L] [--json]
+// trident report --trials T.json --out DIR [--json]
+#include <cstdio>
+#include <iostream>
+
+#include "commands.hpp"
+#include "trident/deviation/input.hpp"
+#include "trident/deviation/report.hpp"
+
+namespace trident::cli {
+
+Runner addReportCommand(CLI::App& app) {
+    struct Options {
+        std::string plan, actual, trials, out, label;
+        bool json = false;
+    };
+    auto opt = std::make_shared<Options>();
+    auto* cmd = app.add_subcommand("report", "Deviation report: entry, exit, angle (paper Fig. 9c, Table 1)");
+    cmd->footer(
+        "The actual file gives {\"entry\": [x,y,z], \"apex\": [x,y,z]}, {\"borehole_points\": [[x,y,z], ...]} or "
+        "{\"tip_path\": [[x,y,z], ...]} (points are fitted by PCA). The trials file gives {\"trials\": [{\"label\", "
+        "\"plan\": {...} or a plan file, \"actual\": {...} or a file}], \"parameters\": {...}}. Writes "
+        "DIR/report.json, report.csv and report.html (self-contained).");
+    auto* plan = cmd->add_option("--plan", opt->plan, "Plan JSON (entry_mm / apex_mm, image frame)");
+    auto* actual = cmd->add_option("--actual", opt->actual, "Actual axis JSON: endpoints, borehole points or tip path");
+    auto* trials = cmd->add_option("--trials", opt->trials, "Series file of trials");
+    cmd->add_option("--label", opt->label, "Trial label (with --plan / --actual)")->needs(plan);
+    cmd->add_option("--out", opt->out, "Output folder")->required();
+    cmd->add_flag("--json", opt->json, "report.json's content on stdout");
+    plan->needs(actual);
+    actual->needs(plan);
+    trials->excludes(plan)->excludes(actual);
+    return [opt]() -> int {
+        namespace dv = deviation;
+        if (opt->trials.empty() && opt->plan.empty()) {
+            std::cerr << "trident report: give --plan and --actual, or --trials\n";
+            return kBadInput;
+        }
+        dv::TrialSeries series;
+        if (!opt->trials.empty()) {
+            series = dv::loadTrialSeries(opt->trials);
+        } else {
+            const auto plan_axis = dv::loadPlanAxis(opt->plan);
+            const auto actual_axis = dv::loadActualAxis(opt->actual, plan_axis);
+            const std::string label = !opt->label.empty()          ? opt->label
+                                      : !actual_axis.label.empty() ? actual_axis.label
+                                                                   : "trial 1";
+            series.trials.push_back(dv::makeTrialRecord(label, plan_axis, actual_axis));
+            series.parameters = {{"plan", opt->plan}, {"actual", opt->actual}};
+        }
+        dv::writeReport(series.trials, opt->out, series.parameters);
+        if (opt->json) {
+            std::cout << dv::reportJson(series.trials, series.parameters).dump(2) << "\n";
+            return kOk;
+        }
+        std::printf("%-16s %10s %10s %10s %10s\n", "trial", "entry mm", "exit mm", "angle deg", "depth mm");
+        std::vector<dv::Deviation> all;
+        for (const auto& t : series.trials) {
+            const auto& d = t.deviation;
+            all.push_back(d);
+            std::printf("%-16s %10.3f %10.3f %10.2f %+10.3f\n", t.label.c_str(), d.entry_mm, d.exit_mm, d.angle_deg,
+                        d.depth_mm);
+        }
+        if (all.size() > 1) {
+            const auto s = dv::summarize(all);
+            std::printf("%-16s %10.3f %10.3f %10.2f %+10.3f\n", "mean", s.entry.mean, s.exit.mean, s.angle.mean,
+                        s.depth.mean);
+            std::printf("%-16s %10.3f %10.3f %10.2f %10.3f\n", "std (n-1)", s.entry.std, s.exit.std, s.angle.std,
+                        s.depth.std);
+            std::printf("%-16s %10.3f %10.3f %10.2f %+10.3f\n", "worst", s.entry.max, s.exit.max, s.angle.max,
+                        s.depth.max);
+        }
+        const std::filesystem::path out(opt->out);
+        std::cout << "wrote " << (out / "report.json").string() << ", " << (out / "report.csv").string() << ", "
+                  << (out / "report.html").string() << "\n";
+        std::cout.flush();
+        return kOk;
+    };
+}
+
+}  // namespace trident::cli

@@ -1,0 +1,80 @@
+#pragma once
+// Deviation reports: report.json, report.csv and a self-contained report.html (inline SVG plots, no
+// external scripts, fonts or images), in the paper's Table 1 layout with the reference rows beside
+// ours. HtmlReport is composable: the simulated experiment adds its own sections to the same page.
+#include <Eigen/Core>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "trident/deviation/deviation.hpp"
+
+namespace trident::deviation {
+
+struct TrialRecord {
+    std::string label;
+    Eigen::Vector3d planned_entry = Eigen::Vector3d::Zero();
+    Eigen::Vector3d planned_apex = Eigen::Vector3d::Zero();
+    Eigen::Vector3d actual_entry = Eigen::Vector3d::Zero();
+    Eigen::Vector3d actual_apex = Eigen::Vector3d::Zero();
+    Deviation deviation;
+    // Optional: the measured points the actual axis was fitted to, and that fit.
+    std::vector<Eigen::Vector3d> points;
+    std::optional<LineFit> fit;
+};
+
+// A record with its deviation computed (computeDeviation's errors apply).
+TrialRecord makeTrialRecord(std::string label, const Eigen::Vector3d& planned_entry,
+                            const Eigen::Vector3d& planned_apex, const Eigen::Vector3d& actual_entry,
+                            const Eigen::Vector3d& actual_apex);
+
+// Text escaped for HTML and SVG (& < > " ').
+std::string escapeXml(const std::string& text);
+
+class HtmlReport {
+public:
+    explicit HtmlReport(std::string title);
+    void addHeading(const std::string& text);  // a section heading (h2)
+    void addParagraph(const std::string& text);
+    void addTable(const std::string& caption, const std::vector<std::string>& header,
+                  const std::vector<std::vector<std::string>>& rows);
+    void addSvg(const std::string& caption, const std::string& svg);
+    void addRawHtml(const std::string& html);  // trusted markup, inserted as is
+    std::string str() const;
+    void write(const std::filesystem::path& file) const;  // throws trident::Error if it cannot be written
+
+private:
+    std::string title_;
+    std::string body_;
+};
+
+// Per-trial bars of entry, exit (mm) and angle (degrees), each panel with the series mean and the
+// paper's mean as lines.
+std::string deviationBarChartSvg(const std::vector<TrialRecord>& trials);
+// 3D snapshot: oblique (isometric) projection of the planned (red) and actual (blue) axes and the
+// measured points (green), with a scale bar; beside it axial-like (x-y) and sagittal-like (y-z)
+// orthographic views.
+std::string planVsActualSvg(const std::vector<TrialRecord>& trials);
+// Entry and apex offsets of the actual axis across the planned axis (each trial in its plan's
+// frame), with 0.5 / 1 / 2 mm rings.
+std::string lateralTargetSvg(const std::vector<TrialRecord>& trials);
+
+// The pieces of writeReport, for callers that compose their own outputs.
+nlohmann::json reportJson(const std::vector<TrialRecord>& trials, const nlohmann::json& parameters = {});
+std::string reportCsv(const std::vector<TrialRecord>& trials);
+HtmlReport reportHtml(const std::vector<TrialRecord>& trials, const nlohmann::json& parameters = {},
+                      const std::string& title = "Trident deviation report");
+
+// Writes out_dir/report.json ({"trials": [...], "summary": {...}, "parameters": ..., "reference": [...]}),
+// out_dir/report.csv (one row per trial, then mean / std / population_std / max rows) and
+// out_dir/report.html; creates out_dir. `extend` may add sections to the HTML before it is written.
+// Throws trident::ConfigError for an empty trial list, trident::Error if a file cannot be written.
+void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
+                 const nlohmann::json& parameters = {});
+void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
+                 const nlohmann::json& parameters, const std::function<void(HtmlReport&)>& extend);
+
+}  // namespace trident::deviation

@@ -1,0 +1,53 @@
+// deviation_report: core/deviation as a Reporter (entry / exit / angle deviation, paper Fig. 9c and
+// Table 1; report.json, report.csv and a self-contained report.html).
+#include "trident/config/json_reader.hpp"
+#include "trident/deviation/report.hpp"
+#include "trident/sdk/sdk.hpp"
+
+namespace {
+
+class DeviationReporter final : public trident::Reporter {
+public:
+    void configure(const trident::PluginConfig& config) override {
+        const auto json = trident::config::parseJson(config.params_json, config.where());
+        const trident::config::JsonReader root(json, config.source, config.pointer);
+        root.expectObject({"parameters"});
+        parameters_ = root.has("parameters") ? root.child("parameters").node() : nlohmann::json::object();
+    }
+
+    std::vector<trident::TrialDeviation> report(const std::vector<trident::Trial>& trials,
+                                                const std::filesystem::path& out_dir) override {
+        namespace dv = trident::deviation;
+        std::vector<dv::TrialRecord> records;
+        std::vector<trident::TrialDeviation> out;
+        for (std::size_t i = 0; i < trials.size(); ++i) {
+            const auto& t = trials[i];
+            const std::string label = t.label.empty() ? "trial " + std::to_string(i + 1) : t.label;
+            try {
+                records.push_back(dv::makeTrialRecord(label, t.plan.entry_mm, t.plan.apex_mm, t.actual_entry_mm,
+                                                      t.actual_apex_mm));
+            } catch (const trident::ConfigError& e) {
+                throw trident::ConfigError("trial " + std::to_string(i) + " (" + label + ")", e.what());
+            }
+            const auto& d = records.back().deviation;
+            out.push_back({label, d.entry_mm, d.exit_mm, d.angle_deg, d.depth_mm});
+        }
+        dv::writeReport(records, out_dir, parameters_);
+        return out;
+    }
+
+private:
+    nlohmann::json parameters_ = nlohmann::json::object();
+};
+
+trident::PluginDescriptor describe() {
+    trident::PluginDescriptor d;
+    d.manifest = {"deviation_report", "0.1.0",
+                  "Entry, exit and angle deviation of trials from their plans (JSON, CSV, self-contained HTML)"};
+    d.factories.reporter = trident::makeFactory<trident::Reporter, DeviationReporter>();
+    return d;
+}
+
+}  // namespace
+
+TRIDENT_PLUGIN(describe)

@@ -1,0 +1,169 @@
+// trident report (single trial and series) and the deviation_report plugin through the registry.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "../cli_run.hpp"
+#include "trident/kernel/plugin_registry.hpp"
+
+namespace fs = std::filesystem;
+using trident::test::run;
+using trident::test::runStdout;
+
+namespace {
+
+fs::path dir() {
+    static const fs::path d = [] {
+        auto p = fs::temp_directory_path() / ("trident_report_cli_" + std::to_string(::getpid()));
+        fs::remove_all(p);
+        fs::create_directories(p);
+        return p;
+    }();
+    return d;
+}
+
+std::string write(const std::string& name, const std::string& text) {
+    const auto p = dir() / name;
+    std::ofstream(p) << text;
+    return p.string();
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST(ReportCli, Help) {
+    const auto r = run("report --help");
+    EXPECT_EQ(r.code, 0);
+    EXPECT_TRUE(contains(r.out, "--plan")) << r.out;
+    EXPECT_TRUE(contains(r.out, "--trials")) << r.out;
+}
+
+TEST(ReportCli, SingleTrialFromBoreholePoints) {
+    // Planned 10 mm vertical axis; the hole is 0.3 mm off in x, tilted 3 degrees about y and 10.5 mm deep.
+    const double th = 3.0 * 3.14159265358979 / 180.0;
+    const auto plan = write("plan.json", R"({"series_uid": "1.2.840.1", "implant": {"id": "x"},
+        "entry_mm": [10, 20, 30], "apex_mm": [10, 20, 20]})");
+    nlohmann::json pts = nlohmann::json::array();
+    for (int i = 0; i <= 21; ++i) {
+        const double t = 0.5 * i;
+        pts.push_back({10.3 - t * std::sin(th), 20.0, 30.0 - t * std::cos(th)});
+    }
+    const auto actual = write("actual.json", nlohmann::json{{"borehole_points", pts}}.dump());
+    const auto out = dir() / "single";
+    const auto r = runStdout("report --plan " + plan + " --actual " + actual + " --out " + out.string() + " --json");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["trials"].size(), 1u);
+    const auto& t = j["trials"][0];
+    EXPECT_NEAR(t["entry_mm"].get<double>(), 0.3, 1e-6);
+    EXPECT_NEAR(t["angle_deg"].get<double>(), 3.0, 1e-6);
+    EXPECT_NEAR(t["depth_mm"].get<double>(), 10.5 * std::cos(th) - 10.0, 1e-6);
+    const double dx = 0.3 - 10.5 * std::sin(th), dz = 10.0 - 10.5 * std::cos(th);
+    EXPECT_NEAR(t["exit_mm"].get<double>(), std::hypot(dx, dz), 1e-6);
+    EXPECT_EQ(t["fit"]["points"].get<int>(), 22);
+    for (const char* f : {"report.json", "report.csv", "report.html"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+    EXPECT_EQ(nlohmann::json::parse(slurp(out / "report.json")), j);
+    const auto html = slurp(out / "report.html");
+    EXPECT_FALSE(contains(html, "http"));
+    EXPECT_FALSE(contains(html, "src="));
+
+    const auto text = run("report --plan " + plan + " --actual " + actual + " --out " + out.string() + " --label hole1");
+    EXPECT_EQ(text.code, 0) << text.out;
+    EXPECT_TRUE(contains(text.out, "hole1")) << text.out;
+    EXPECT_TRUE(contains(text.out, "report.html")) << text.out;
+}
+
+TEST(ReportCli, SeriesSummary) {
+    write("s_plan.json", R"({"entry_mm": [0, 0, 0], "apex_mm": [0, 0, -10]})");
+    const auto trials = write("trials.json", R"({"parameters": {"seed": 5, "operator": "sim"}, "trials": [
+        {"label": "g1", "plan": "s_plan.json", "actual": {"entry": [0.4, 0, 0], "apex": [0.4, 0, -10]}},
+        {"label": "g2", "plan": "s_plan.json", "actual": {"entry": [0, 0.6, 0], "apex": [0, 0.6, -10]}},
+        {"label": "g3", "plan": "s_plan.json", "actual": {"entry": [0, 0, 0.8], "apex": [0, 0, -9.2]}}]})");
+    const auto out = dir() / "series";
+    const auto r = runStdout("report --trials " + trials + " --out " + out.string() + " --json");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["summary"]["entry"]["n"].get<int>(), 3);
+    EXPECT_NEAR(j["summary"]["entry"]["mean"].get<double>(), 0.6, 1e-12);
+    EXPECT_NEAR(j["summary"]["entry"]["std"].get<double>(), 0.2, 1e-12);
+    EXPECT_NEAR(j["summary"]["entry"]["max"].get<double>(), 0.8, 1e-12);
+    EXPECT_NEAR(j["summary"]["depth"]["max"].get<double>(), -0.8, 1e-12);
+    EXPECT_EQ(j["parameters"]["seed"], 5);
+    const auto text = run("report --trials " + trials + " --out " + out.string());
+    EXPECT_EQ(text.code, 0);
+    EXPECT_TRUE(contains(text.out, "mean")) << text.out;
+}
+
+TEST(ReportCli, BadInputExitsTwoNamingTheFileAndField) {
+    const auto plan = write("p_ok.json", R"({"entry_mm": [0, 0, 0], "apex_mm": [0, 0, -10]})");
+    const auto bad = write("a_bad.json", R"({"entry": [0, 0, 0], "apex": [0, "z", -10]})");
+    const auto out = (dir() / "bad").string();
+    auto r = run("report --plan " + plan + " --actual " + bad + " --out " + out);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_TRUE(contains(r.out, "a_bad.json: /apex/1")) << r.out;
+    r = run("report --plan " + (dir() / "absent.json").string() + " --actual " + bad + " --out " + out);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_TRUE(contains(r.out, "absent.json")) << r.out;
+    r = run("report --out " + out);
+    EXPECT_EQ(r.code, 2);
+    r = run("report --plan " + plan + " --out " + out);  // --plan needs --actual
+    EXPECT_EQ(r.code, 2);
+    r = run("report --trials " + plan + " --plan " + plan + " --actual " + bad + " --out " + out);
+    EXPECT_EQ(r.code, 2);
+}
+
+TEST(DeviationReportPlugin, ReportsThroughTheRegistry) {
+    trident::kernel::PluginRegistry registry;
+    ASSERT_TRUE(registry.load(fs::path(TRIDENT_PLUGIN_DIR) / "deviation_report.so"))
+        << (registry.refused().empty() ? "" : registry.refused().front().reason);
+    const auto* loaded = registry.find("deviation_report");
+    ASSERT_NE(loaded, nullptr);
+    ASSERT_EQ(loaded->kinds.size(), 1u);
+    EXPECT_EQ(loaded->kinds[0], trident::PluginKind::Reporter);
+    auto reporter = registry.createReporter("deviation_report");
+    trident::PluginConfig cfg;
+    cfg.params_json = R"({"parameters": {"from": "plugin"}})";
+    cfg.source = "test";
+    cfg.pointer = "/reporter/params";
+    reporter->configure(cfg);
+    trident::Trial t;
+    t.label = "p1";
+    t.plan.entry_mm = {1, 1, 1};
+    t.plan.apex_mm = {1, 1, -9};
+    t.actual_entry_mm = {1.5, 1, 1};
+    t.actual_apex_mm = {1, 1, -10};
+    const auto out = dir() / "plugin";
+    const auto devs = reporter->report({t}, out);
+    ASSERT_EQ(devs.size(), 1u);
+    EXPECT_EQ(devs[0].label, "p1");
+    EXPECT_NEAR(devs[0].entry_mm, 0.5, 1e-12);
+    EXPECT_NEAR(devs[0].exit_mm, 1.0, 1e-12);
+    EXPECT_NEAR(devs[0].depth_mm, 1.0, 1e-12);
+    EXPECT_NEAR(devs[0].angle_deg, std::atan2(0.5, 11.0) * 180 / 3.14159265358979, 1e-9);
+    const auto j = nlohmann::json::parse(slurp(out / "report.json"));
+    EXPECT_EQ(j["parameters"]["from"], "plugin");
+
+    cfg.params_json = R"({"paramters": {}})";
+    try {
+        reporter->configure(cfg);
+        ADD_FAILURE() << "unknown key accepted";
+    } catch (const trident::ConfigError& e) {
+        EXPECT_TRUE(contains(e.what(), "test: /reporter/params/paramters")) << e.what();
+    }
+    trident::Trial degenerate = t;
+    degenerate.plan.apex_mm = degenerate.plan.entry_mm;
+    EXPECT_THROW(reporter->report({degenerate}, out), trident::ConfigError);
+}
