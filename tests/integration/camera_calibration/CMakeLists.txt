@@ -1,0 +1,3 @@
+trident_add_test(camera_calibration_cli_test LABEL integration SOURCES camera_calibration_cli_test.cpp
+    LIBS trident_camera trident_config)
+add_dependencies(camera_calibration_cli_test trident)
