@@ -2,7 +2,8 @@
 add_subdirectory(config)
 add_subdirectory(kernel)
 add_subdirectory(simulation)
-foreach(component camera triangulation matching detection image_simulation frame_io tool_identification instrument_calibration tracking)
+foreach(component camera triangulation matching detection image_simulation frame_io tool_identification instrument_calibration tracking
+        dicom phantom registration planning deviation camera_calibration navigation experiment)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
         add_subdirectory(${component})
     endif()

@@ -21,8 +21,8 @@ build() {
 
 if [ "$what" = main ]; then
     build default
-    # The main job: the simulated tracker in the headless shell, printing live tool status.
-    exec build/default/bin/trident run resources/sites/simulator.json --headless --duration 10
+    # The main job: the simulated phantom experiment (paper section 3) with its defaults.
+    exec build/default/bin/trident simulate experiment --out build/experiment
 fi
 
 build default

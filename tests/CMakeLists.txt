@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # trident_add_test(<name> LABEL <label> SOURCES <files>... [LIBS <targets>...])
+# TRIDENT_UNDER_SANITIZERS is defined in sanitizer builds (tests too slow there skip with a message).
 function(trident_add_test name)
     cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
     add_executable(${name} ${T_SOURCES})
@@ -12,7 +13,8 @@ function(trident_add_test name)
         TRIDENT_DATA_DIR="${TRIDENT_DATA_DIR}"
         TRIDENT_FIXTURE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/fixture-plugins"
         TRIDENT_PLUGIN_DIR="${TRIDENT_PLUGIN_OUTPUT_DIR}"
-        TRIDENT_BIN="$<TARGET_FILE:trident>")
+        TRIDENT_BIN="$<TARGET_FILE:trident>"
+        $<$<BOOL:${TRIDENT_SANITIZERS}>:TRIDENT_UNDER_SANITIZERS>)
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
     trident_own_target(${name})
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${T_LABEL})

@@ -17,3 +17,7 @@ set_tests_properties(e2e.simulated_images_site_headless PROPERTIES LABELS e2e TI
     # than 10 Hz, so the pose on display may already be STALE, as it should be.
     PASS_REGULAR_EXPRESSION "cameras: left=OK middle=OK right=OK  \\| handpiece (OK|STALE) [1-9][0-9.]* Hz.*\\| reference (OK|STALE) [1-9]"
     ENVIRONMENT "XDG_STATE_HOME=${CMAKE_BINARY_DIR}/tests/state")
+
+# The simulated phantom experiment, through the CLI and the library.
+trident_add_test(experiment_e2e_test LABEL e2e SOURCES experiment/experiment_e2e_test.cpp LIBS trident_experiment)
+add_dependencies(experiment_e2e_test trident)

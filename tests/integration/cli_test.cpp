@@ -51,7 +51,11 @@ TEST(Cli, PluginsJsonListsEveryBuiltPluginWithItsManifest) {
     const std::map<std::string, nlohmann::json> expected = {
         {"simulated_tracker", {"tracker", "frame_source"}},
         {"trinocular_nir_tracker", {"tracker"}},
-        {"frame_folder", {"frame_source"}}};
+        {"frame_folder", {"frame_source"}},
+        {"dicom_cbct_loader", {"volume_source"}},
+        {"fiducial_registration", {"registration"}},
+        {"implant_planner", {"planner"}},
+        {"deviation_report", {"reporter"}}};
     std::set<std::string> found;
     for (const auto& p : j.at("plugins")) {
         const std::string name = p.at("name");

@@ -1,15 +1,108 @@
 // trident calibrate pivot INPUT [--method sphere|algebraic|robust] [--min-spread DEG] [--residuals] [--json]
+// trident calibrate axis  --short P1 --short-length L1 --long P2 --long-length L2 [--mounted-length L3] --out F
+// trident calibrate drill (as axis) --model-short x,y,z --model-long x,y,z [--bend P3 --model-bend x,y,z] --out F
+// (trident calibrate cameras: calibrate_cameras_command.cpp)
 #include <iomanip>
 #include <iostream>
 #include <sstream>
 
 #include "commands.hpp"
+#include "trident/instrument_calibration/axis.hpp"
+#include "trident/instrument_calibration/drill.hpp"
+#include "trident/instrument_calibration/instrument_file.hpp"
 #include "trident/instrument_calibration/pivot.hpp"
 #include "trident/instrument_calibration/pose_io.hpp"
 #include "trident/instrument_calibration/refusal.hpp"
 #include "trident/instrument_calibration/result_json.hpp"
 
 namespace trident::cli {
+
+namespace {
+
+namespace ic = instrument_calibration;
+
+struct InstrumentOptions {
+    std::string short_poses, long_poses, bend_poses, out, name = "handpiece", tool = "handpiece";
+    double short_length = 0, long_length = 0, mounted_length = 0;
+    std::vector<double> model_short, model_long, model_bend;
+    bool json = false;
+};
+
+void addInstrumentOptions(CLI::App* cmd, InstrumentOptions& o) {
+    cmd->add_option("--short", o.short_poses, "Pivot recording of the short ball drill (pose folder or CSV)")
+        ->required();
+    cmd->add_option("--short-length", o.short_length, "Effective length l1 of the short ball drill, mm")
+        ->required()
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--long", o.long_poses, "Pivot recording of the long ball drill")->required();
+    cmd->add_option("--long-length", o.long_length, "Effective length l2 of the long ball drill, mm")
+        ->required()
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--mounted-length", o.mounted_length,
+                    "Length l3 of the drill used for surgery: its endpoint by eq. 18 (default: the long drill's tip)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--name", o.name, "Instrument model name");
+    cmd->add_option("--tool", o.tool, "Tracked tool that carries the drill");
+    cmd->add_option("--out", o.out, "Instrument model file to write (JSON)")->required();
+    cmd->add_flag("--json", o.json, "JSON on stdout");
+}
+
+ic::PivotResult pivotOf(const std::string& input) {
+    ic::PivotOptions options;
+    options.method = ic::PivotMethod::ROBUST;
+    return ic::calibratePivot(ic::posesOf(ic::readPoses(input)), options);
+}
+
+Eigen::Vector3d point(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
+
+// Pivots of both drills, the axis (eqs. 14-18), the drill model (eqs. 19-23) when model points are given.
+int runInstrument(const InstrumentOptions& o, bool with_drill) {
+    try {
+        const auto short_pivot = pivotOf(o.short_poses);
+        const auto long_pivot = pivotOf(o.long_poses);
+        const auto axis = ic::calibrateAxis(short_pivot, o.short_length, long_pivot, o.long_length);
+        std::optional<ic::DrillCalibration> drill;
+        config::Json j{{"short_pivot", ic::toJson(short_pivot)},
+                       {"long_pivot", ic::toJson(long_pivot)},
+                       {"axis", ic::toJson(axis)}};
+        if (with_drill) {
+            if (!o.bend_poses.empty()) {
+                const auto bend_pivot = pivotOf(o.bend_poses);
+                drill = ic::calibrateDrillThreeBalls(
+                    {point(o.model_short), point(o.model_long), point(o.model_bend)},
+                    {axis.short_tip_mm, axis.long_tip_mm, bend_pivot.tip_offset_mm});
+                j["bend_pivot"] = ic::toJson(bend_pivot);
+            } else {
+                drill = ic::calibrateDrillTwoBalls(point(o.model_short), point(o.model_long), axis);
+            }
+            j["drill"] = ic::toJson(*drill);
+        }
+        const auto model = ic::makeInstrumentModel(o.name, o.tool, axis, drill ? &*drill : nullptr,
+                                                   o.mounted_length > 0 ? std::optional(o.mounted_length)
+                                                                        : std::nullopt);
+        ic::saveInstrumentFile(model, o.out);
+        j["instrument"] = ic::toJson(model);
+        j["file"] = o.out;
+        if (o.json) {
+            std::cout << j.dump(2) << "\n";
+        } else {
+            std::cout << std::fixed << std::setprecision(3) << "short drill: pivot RMS " << short_pivot.rms_mm
+                      << " mm (" << short_pivot.samples_rejected << " rejected)\nlong drill: pivot RMS "
+                      << long_pivot.rms_mm << " mm (" << long_pivot.samples_rejected
+                      << " rejected)\naxis: tip distance " << axis.tip_distance_mm << " mm, length mismatch "
+                      << axis.length_mismatch_mm << " mm\n";
+            if (drill) std::cout << "drill model: fit RMS " << drill->fre_mm << " mm\n";
+            for (const auto& w : axis.warnings) std::cout << "  warning: " << w << "\n";
+            std::cout << "wrote " << o.out << "\n";
+        }
+        return kOk;
+    } catch (const ic::CalibrationRefused& e) {
+        std::cerr << "trident: calibration refused: " << e.what() << "\n";
+        return kBadInput;
+    }
+}
+
+}  // namespace
 
 Runner addCalibrateCommand(CLI::App& app) {
     struct Options {
@@ -18,7 +111,7 @@ Runner addCalibrateCommand(CLI::App& app) {
         bool residuals = false, json = false;
     };
     auto opt = std::make_shared<Options>();
-    auto* cal = app.add_subcommand("calibrate", "Instrument calibrations (paper section 2.3)");
+    auto* cal = app.add_subcommand("calibrate", "Camera and instrument calibrations (paper sections 2.1.1, 2.3)");
     cal->require_subcommand(1);
     auto* pivot = cal->add_subcommand("pivot", "Endpoint (pivot) calibration from tool poses (eqs. 9-13)");
     pivot->add_option("INPUT", opt->input, "Folder of 4x4 pose text files, or a CSV of 16 values a row")->required();
@@ -28,8 +121,30 @@ Runner addCalibrateCommand(CLI::App& app) {
         ->check(CLI::NonNegativeNumber);
     pivot->add_flag("--residuals", opt->residuals, "Per-sample residuals in the JSON");
     pivot->add_flag("--json", opt->json, "JSON on stdout");
-    return [opt]() -> int {
-        namespace ic = instrument_calibration;
+    auto axis_opt = std::make_shared<InstrumentOptions>();
+    auto* axis = cal->add_subcommand("axis", "Axis calibration from a short and a long ball drill (eqs. 14-18)");
+    addInstrumentOptions(axis, *axis_opt);
+    auto drill_opt = std::make_shared<InstrumentOptions>();
+    auto* drill = cal->add_subcommand("drill", "Drill model calibration: three ball drills, or two and an artificial "
+                                               "third point (eqs. 19-23)");
+    addInstrumentOptions(drill, *drill_opt);
+    drill->add_option("--bend", drill_opt->bend_poses, "Pivot recording of the bending ball drill (three-ball method)");
+    drill->add_option("--model-short", drill_opt->model_short, "Short drill endpoint in the drill model, x y z (mm)")
+        ->expected(3)->required();
+    drill->add_option("--model-long", drill_opt->model_long, "Long drill endpoint in the drill model, x y z (mm)")
+        ->expected(3)->required();
+    drill->add_option("--model-bend", drill_opt->model_bend, "Bending drill endpoint in the drill model, x y z (mm)")
+        ->expected(3);
+    auto cameras = addCalibrateCamerasCommand(*cal);
+    auto* cameras_app = cal->get_subcommands({}).back();
+    return [opt, cameras, cameras_app, axis, axis_opt, drill, drill_opt]() -> int {
+        if (cameras_app->parsed()) return cameras();
+        if (axis->parsed()) return runInstrument(*axis_opt, false);
+        if (drill->parsed()) {
+            if (drill_opt->bend_poses.empty() != drill_opt->model_bend.empty())
+                throw ConfigError("--bend/--model-bend", "the three-ball method needs both --bend and --model-bend");
+            return runInstrument(*drill_opt, true);
+        }
         const auto samples = ic::readPoses(opt->input);
         ic::PivotOptions options;
         options.method = opt->method == "sphere"      ? ic::PivotMethod::SPHERE

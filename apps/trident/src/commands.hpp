@@ -18,5 +18,16 @@ Runner addTrackCommand(CLI::App& app);
 Runner addSimulateCommand(CLI::App& app);
 Runner addBenchCommand(CLI::App& app);
 Runner addCalibrateCommand(CLI::App& app);
+Runner addDicomCommand(CLI::App& app);
+Runner addRegisterCommand(CLI::App& app);
+Runner addPlanCommand(CLI::App& app);
+Runner addReportCommand(CLI::App& app);
+Runner addReplayCommand(CLI::App& app);
+
+// Subcommands of a parent command: each adds itself under `parent` and returns its runner.
+Runner addCalibrateCamerasCommand(CLI::App& parent);  // calibrate cameras
+Runner addSimulatePhantomCommand(CLI::App& parent);   // simulate phantom
+Runner addSimulateCalibrationCommand(CLI::App& parent);  // simulate calibration (board / wand views)
+Runner addSimulateExperimentCommand(CLI::App& parent);   // simulate experiment (the phantom experiment)
 
 }  // namespace trident::cli

@@ -20,6 +20,11 @@ int main(int argc, char** argv) {
     add(cli::addSimulateCommand(app));
     add(cli::addBenchCommand(app));
     add(cli::addCalibrateCommand(app));
+    add(cli::addDicomCommand(app));
+    add(cli::addRegisterCommand(app));
+    add(cli::addPlanCommand(app));
+    add(cli::addReportCommand(app));
+    add(cli::addReplayCommand(app));
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

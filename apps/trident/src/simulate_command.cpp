@@ -26,7 +26,16 @@ Runner addSimulateCommand(CLI::App& app) {
         ->check(CLI::ExistingFile);
     frames->add_option("--frames", opt->frames, "Number of triplets")->check(CLI::Range(1, 100000));
     frames->add_option("--seed", opt->seed, "Random seed (overrides the scene's)")->check(CLI::NonNegativeNumber);
-    return [opt]() -> int {
+    auto phantom = addSimulatePhantomCommand(*sim);
+    auto* phantom_app = sim->get_subcommands({}).back();
+    auto calibration = addSimulateCalibrationCommand(*sim);
+    auto* calibration_app = sim->get_subcommands({}).back();
+    auto experiment = addSimulateExperimentCommand(*sim);
+    auto* experiment_app = sim->get_subcommands({}).back();
+    return [opt, phantom, phantom_app, calibration, calibration_app, experiment, experiment_app]() -> int {
+        if (phantom_app->parsed()) return phantom();
+        if (experiment_app->parsed()) return experiment();
+        if (calibration_app->parsed()) return calibration();
         simulation::Scene scene = opt->scene.empty() ? simulation::defaultScene() : simulation::loadScene(opt->scene);
         if (opt->seed >= 0) scene.image.seed = static_cast<std::uint64_t>(opt->seed);
         const std::filesystem::path out(opt->out);

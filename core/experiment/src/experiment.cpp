@@ -1,0 +1,513 @@
+#include "trident/experiment/experiment.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <opencv2/core.hpp>
+#include <cstdio>
+#include <memory>
+#include <random>
+
+#include "trident/camera/simulated_rig.hpp"
+#include "trident/camera_calibration/board_target.hpp"
+#include "trident/camera_calibration/calibration.hpp"
+#include "trident/deviation/deviation.hpp"
+#include "trident/image_simulation/image_simulator.hpp"
+#include "trident/image_simulation/scene.hpp"
+#include "trident/image_simulation/target_renderer.hpp"
+#include "trident/instrument_calibration/axis.hpp"
+#include "trident/instrument_calibration/instrument_file.hpp"
+#include "trident/instrument_calibration/pivot.hpp"
+#include "trident/instrument_calibration/pivot_simulator.hpp"
+#include "trident/kernel/paths.hpp"
+#include "trident/navigation/navigator.hpp"
+#include "trident/navigation/session_log.hpp"
+#include "trident/phantom/phantom.hpp"
+#include "trident/planning/anatomy.hpp"
+#include "trident/planning/implant_library.hpp"
+#include "trident/planning/plan.hpp"
+#include "trident/registration/beads.hpp"
+#include "trident/registration/layout.hpp"
+#include "trident/registration/paired.hpp"
+#include "trident/tracking/pipeline.hpp"
+
+namespace trident::experiment {
+
+namespace {
+
+namespace ic = instrument_calibration;
+using Eigen::Isometry3d;
+using Eigen::Vector3d;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+Isometry3d rotationAbout(const Vector3d& centre, const Eigen::Matrix3d& r) {
+    Isometry3d m = Isometry3d::Identity();
+    m.linear() = r;
+    m.translation() = centre - r * centre;
+    return m;
+}
+
+Eigen::Matrix3d randomRotation(std::mt19937_64& rng, double sigma_deg) {
+    std::normal_distribution<double> n01(0.0, 1.0);
+    const Vector3d w(n01(rng), n01(rng), n01(rng));
+    return Eigen::AngleAxisd(sigma_deg * kDeg * w.norm() / std::sqrt(3.0), w.normalized()).toRotationMatrix();
+}
+
+Vector3d randomVector(std::mt19937_64& rng, double sigma) {
+    std::normal_distribution<double> n(0.0, sigma);
+    return {n(rng), n(rng), n(rng)};
+}
+
+// Tool z towards the cameras (world -z), the drill axis along `direction` (world).
+Isometry3d handpieceFacing(const Vector3d& tool_axis, const Vector3d& direction, const Vector3d& tip_tool,
+                           const Vector3d& tip_world) {
+    const Eigen::Matrix3d flip = Eigen::AngleAxisd(std::numbers::pi, Vector3d::UnitX()).toRotationMatrix();
+    const Eigen::Matrix3d r = Eigen::Quaterniond::FromTwoVectors(flip * tool_axis, direction).toRotationMatrix() * flip;
+    Isometry3d m = Isometry3d::Identity();
+    m.linear() = r;
+    m.translation() = tip_world - r * tip_tool;
+    return m;
+}
+
+// The truth of one trial: where the jaw and its reference template are, and how the head moves.
+struct World {
+    Isometry3d reference_to_world0 = Isometry3d::Identity();
+    Isometry3d reference_to_image = Isometry3d::Identity();  // rigid attachment of the template to the jaw
+    double motion_mm = 0, motion_deg = 0, phase = 0;
+    Vector3d motion_axis = Vector3d::UnitY();
+
+    Isometry3d referenceToWorld(double t_s) const {
+        // Slow breathing-like head movement about the template, ~0.2 Hz.
+        const double s = std::sin(2.0 * std::numbers::pi * 0.2 * t_s + phase);
+        Isometry3d m = Isometry3d::Identity();
+        m.linear() = Eigen::AngleAxisd(motion_deg * kDeg * s, motion_axis).toRotationMatrix();
+        m.translation() = motion_mm * s * Vector3d(0.6, 0.8, 0.0);
+        return reference_to_world0 * m;
+    }
+    Isometry3d imageToWorld(double t_s) const { return referenceToWorld(t_s) * reference_to_image.inverse(); }
+};
+
+class Bench {
+public:
+    Bench(const ExperimentConfig& c, camera::CameraRig true_rig, camera::CameraRig tracking_rig)
+        : sim_(std::move(true_rig), imageSettings(c)),
+          pipeline_(std::move(tracking_rig), {simulation::defaultHandpiece(), simulation::defaultReference()}, {}) {}
+
+    static simulation::ImageSimulatorSettings imageSettings(const ExperimentConfig& c) {
+        simulation::ImageSimulatorSettings s;
+        s.sensor.read_noise_dn = c.read_noise_dn * c.centroid_noise_scale;
+        s.seed = c.seed;
+        s.spurious.count = 2;
+        return s;
+    }
+
+    double time() const { return static_cast<double>(index_) / sim_.settings().rate_hz; }
+
+    // Renders the tools at their true poses and tracks them; `hp` or `ref` null = not in the scene.
+    TrackingFrame track(const Isometry3d* hp, const Isometry3d* ref, const std::string& blocked = "") {
+        std::vector<simulation::PlacedTool> placed;
+        if (hp) placed.push_back({simulation::defaultHandpiece(), *hp});
+        if (ref) placed.push_back({simulation::defaultReference(), *ref});
+        simulation::Faults faults;
+        if (!blocked.empty()) faults.blocked_cameras.insert(blocked);
+        const auto rendered = sim_.render(placed, index_++, faults);
+        return pipeline_.process(rendered.frames).frame;
+    }
+
+private:
+    simulation::ImageSimulator sim_;
+    tracking::TrinocularPipeline pipeline_;
+    std::uint64_t index_ = 0;
+};
+
+const ToolPose* tool(const TrackingFrame& f, const std::string& name) {
+    for (const auto& t : f.tools) {
+        if (t.name == name && t.pose && isUsable(t.status)) return &t;
+    }
+    return nullptr;
+}
+
+cv::Mat toMat(const Image& image) {
+    return cv::Mat(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.bytes.data())).clone();
+}
+
+// Step 1: the rig from rendered chessboard views (or the truth when ideal).
+camera::CameraRig calibrateCameras(const ExperimentConfig& c, const camera::CameraRig& truth, config::Json& steps,
+                                   const Progress& progress) {
+    if (c.camera_calibration_ideal) {
+        steps["camera_calibration"] = {{"ideal", true}};
+        return truth;
+    }
+    camera_calibration::BoardSpec board;
+    board.cols = 9;
+    board.rows = 6;
+    board.square_mm = 20.0;
+    board.margin_mm = 15.0;
+    const auto target = camera_calibration::planarTarget(board);
+    simulation::PoseSpreadSpec spread;
+    spread.depth_min_mm = 650.0;  // where the board still fits in all three views
+    spread.depth_max_mm = 1300.0;
+    const auto poses = simulation::boardPosesForCalibration(truth, target, c.board_views, c.seed + 101, spread);
+    simulation::TargetLighting light;
+    light.read_noise_dn = c.read_noise_dn * c.centroid_noise_scale;
+    std::vector<std::map<std::string, cv::Mat>> views;
+    for (std::size_t v = 0; v < poses.size(); ++v) {
+        if (progress) progress("rendering board views", static_cast<int>(v), static_cast<int>(poses.size()));
+        std::map<std::string, cv::Mat> view;
+        for (const auto& [name, image] : simulation::renderTarget(truth, target, poses[v], c.seed * 7919 + v, light))
+            view[name] = toMat(image);
+        views.push_back(std::move(view));
+    }
+    auto cal = camera_calibration::calibrateRig(views, board, progress);
+    config::Json cams = config::Json::object();
+    for (const auto& cam : cal.rig.cameras) {
+        const auto& t = truth.at(cam.name());
+        const double focal_err = (cam.K()(0, 0) - t.K()(0, 0)) / t.K()(0, 0) * 100.0;
+        const Eigen::Vector3d centre = cam.center(), true_centre = t.center();
+        cams[cam.name()] = {{"rms_px", cal.report.camera_rms_px[cam.name()]},
+                            {"focal_error_percent", focal_err},
+                            {"principal_point_error_px",
+                             std::hypot(cam.K()(0, 2) - t.K()(0, 2), cam.K()(1, 2) - t.K()(1, 2))},
+                            {"centre_error_mm", (centre - true_centre).norm()}};
+    }
+    steps["camera_calibration"] = {{"ideal", false},
+                                   {"views", c.board_views},
+                                   {"ba_rms_px", cal.report.ba_rms_px},
+                                   {"dropped_views", cal.report.dropped_views},
+                                   {"warnings", cal.report.warnings},
+                                   {"cameras", cams}};
+    return cal.rig;
+}
+
+// Step 2: endpoint and axis of the handpiece from rendered pivoting (eqs. 9-18), or the truth when ideal.
+InstrumentModel calibrateInstrument(const ExperimentConfig& c, Bench& bench, config::Json& steps,
+                                    const Progress& progress) {
+    const auto hp = simulation::defaultHandpiece();
+    const Vector3d axis = hp.axis->normalized();
+    const Vector3d base = *hp.tip - c.mounted_drill_mm * axis;  // the chuck; drill tips lie along the axis
+    const auto tipFor = [&](double length) { return Vector3d(base + length * axis); };
+    InstrumentModel truth;
+    truth.name = "handpiece-simulated";
+    truth.tool = hp.name;
+    truth.tip_mm = tipFor(c.mounted_drill_mm);
+    truth.axis = axis;
+    truth.drill_model_to_tool = RigidTransform(frames::kDrillModel, hp.name);
+    truth.drill_lengths_mm = {c.short_drill_mm, c.long_drill_mm};
+    if (c.instrument_calibration_ideal) {
+        steps["instrument_calibration"] = {{"ideal", true}};
+        return truth;
+    }
+    std::vector<ic::PivotResult> results;
+    config::Json drills = config::Json::array();
+    for (const double length : {c.short_drill_mm, c.long_drill_mm}) {
+        ic::PivotSimulation ps;
+        ps.tip_mm = tipFor(length);
+        ps.pivot_mm = Vector3d(10, 15, 860);
+        ps.up = Vector3d(0, -0.3, -1).normalized();
+        ps.spread_deg = c.pivot_spread_deg;
+        ps.poses = static_cast<std::size_t>(c.pivot_poses);
+        ps.noise_position_mm = 0;
+        ps.noise_rotation_deg = 0;
+        ps.seed = c.seed + static_cast<std::uint64_t>(length * 10);
+        const auto truth_poses = ic::simulatePivot(ps).truth;
+        std::vector<Isometry3d> measured;
+        for (std::size_t i = 0; i < truth_poses.size(); ++i) {
+            if (progress) progress("pivoting the " + std::to_string(static_cast<int>(length)) + " mm ball drill",
+                                   static_cast<int>(i), static_cast<int>(truth_poses.size()));
+            const auto f = bench.track(&truth_poses[i], nullptr);
+            if (const auto* t = tool(f, hp.name)) measured.push_back(t->pose->matrix());
+        }
+        ic::PivotOptions o;
+        o.method = ic::PivotMethod::ROBUST;
+        const auto r = ic::calibratePivot(measured, o);
+        drills.push_back({{"length_mm", length},
+                          {"poses_tracked", measured.size()},
+                          {"rms_mm", r.rms_mm},
+                          {"rejected", r.samples_rejected},
+                          {"tip_error_mm", (r.tip_offset_mm - ps.tip_mm).norm()}});
+        results.push_back(r);
+    }
+    const auto axis_cal = ic::calibrateAxis(results[0], c.short_drill_mm, results[1], c.long_drill_mm);
+    auto model = ic::makeInstrumentModel(truth.name, hp.name, axis_cal, nullptr, c.mounted_drill_mm);
+    steps["instrument_calibration"] = {
+        {"ideal", false},
+        {"drills", drills},
+        {"tip_error_mm", (model.tip_mm - truth.tip_mm).norm()},
+        {"axis_error_deg", std::acos(std::clamp(model.axis.normalized().dot(axis), -1.0, 1.0)) / kDeg},
+        {"length_mismatch_mm", axis_cal.length_mismatch_mm}};
+    return model;
+}
+
+Vector3d tipWorld(const Isometry3d& pose, const Vector3d& tip) { return pose * tip; }
+
+}  // namespace
+
+ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progress,
+                               const std::filesystem::path& log_dir) {
+    const auto started = std::chrono::steady_clock::now();
+    ExperimentResult result;
+    result.config = c;
+    result.steps = config::Json::object();
+
+    const camera::CameraRig true_rig = camera::makeSimulatedRig(c.rig);
+    const camera::CameraRig rig = calibrateCameras(c, true_rig, result.steps, progress);
+    Bench bench(c, true_rig, rig);
+    const InstrumentModel instrument = calibrateInstrument(c, bench, result.steps, progress);
+    const auto hp_def = simulation::defaultHandpiece();
+    const Vector3d true_tip = *hp_def.tip;  // the mounted drill's true tip, tool frame
+    const Vector3d true_axis = hp_def.axis->normalized();
+
+    // Step 3: the CBCT phantom, its fiducials found in the volume, the plan at site 46.
+    if (progress) progress("generating the CBCT phantom", 0, 1);
+    phantom::PhantomOptions po;
+    po.seed = c.seed;
+    po.voxel_mm = c.voxel_mm;
+    po.noise_hu *= c.image_fle_scale;
+    const auto ph = phantom::generateJawPhantom(po);
+    const auto& truth = ph.truth;
+    const auto resources = kernel::resourceDir();
+    const auto layout = registration::loadFiducialLayout(resources / "fiducials" / "u_tube.json");
+    registration::BeadDetectionOptions bo;
+    bo.bead_diameter_mm = layout.bead_diameter_mm;
+    const auto detected = registration::detectBeads(ph.volume, bo);
+    const auto ordered = registration::orderBeads(detected.beads, layout);
+    double fle_sum = 0, fle_max = 0;
+    for (std::size_t k = 0; k < ordered.centers_mm.size(); ++k) {
+        const double e = (ordered.centers_mm[k] - truth.fiducials_mm[k]).norm();
+        fle_sum += e * e;
+        fle_max = std::max(fle_max, e);
+    }
+    result.steps["fiducials"] = {{"found", detected.beads.size()},
+                                 {"expected", truth.fiducials_mm.size()},
+                                 {"image_fle_rms_mm", std::sqrt(fle_sum / ordered.centers_mm.size())},
+                                 {"image_fle_max_mm", fle_max}};
+    const auto library = planning::loadImplantLibrary(resources / "implants" / "library.json");
+    const auto& implant = planning::findImplant(library, c.implant_id);
+    const Vector3d entry = truth.site46_crest_mm;
+    auto plan = planning::makePlan(ph.volume, implant, entry, entry + implant.spec.length_mm * truth.site46_axis);
+    planning::Anatomy anatomy;
+    anatomy.nerve_canal_mm = truth.canal_path_mm;
+    anatomy.nerve_canal_radius_mm = truth.canal_radius_mm;
+    for (const auto& t : truth.teeth) anatomy.teeth.push_back({t.fdi, t.crown_mm, t.apex_mm, t.radius_mm});
+    plan = planning::checkPlan(ph.volume, plan, anatomy);
+    config::Json findings = config::Json::array();
+    for (const auto& f : plan.findings)
+        findings.push_back({{"name", f.name}, {"severity", f.severity}, {"message", f.message}, {"value", f.value}});
+    result.steps["plan"] = {{"implant", implant.spec.id},
+                            {"diameter_mm", implant.spec.diameter_mm},
+                            {"length_mm", implant.spec.length_mm},
+                            {"entry_mm", {plan.entry_mm.x(), plan.entry_mm.y(), plan.entry_mm.z()}},
+                            {"apex_mm", {plan.apex_mm.x(), plan.apex_mm.y(), plan.apex_mm.z()}},
+                            {"findings", findings}};
+    const navigation::PlannedAxis planned{plan.entry_mm, plan.apex_mm};
+    const Vector3d plan_dir = planned.direction();
+
+    std::vector<double> entries, exits, angles, depths;
+    for (int trial = 0; trial < c.trials; ++trial) {
+        std::mt19937_64 rng(c.seed * 1000003ULL + static_cast<std::uint64_t>(trial));
+        std::uniform_real_distribution<double> u(-1.0, 1.0);
+        // The jaw in the working volume: site 46 ~870 mm in front of the middle camera, the planned axis
+        // pointing away from the cameras and down, varied per trial.
+        World world;
+        const Vector3d site_world(20 * u(rng), 30 + 15 * u(rng), 870 + 30 * u(rng));
+        const Vector3d dir_world = (Vector3d(0.1, 0.35, 1.0) + 0.1 * Vector3d(u(rng), u(rng), 0)).normalized();
+        Isometry3d image_to_world = Isometry3d::Identity();
+        image_to_world.linear() = Eigen::Quaterniond::FromTwoVectors(plan_dir, dir_world).toRotationMatrix();
+        image_to_world.linear() = Eigen::AngleAxisd(0.5 * u(rng), dir_world).toRotationMatrix() * image_to_world.linear();
+        image_to_world.translation() = site_world - image_to_world.linear() * plan.entry_mm;
+        world.reference_to_world0 = Isometry3d::Identity();
+        world.reference_to_world0.linear() = Eigen::AngleAxisd(std::numbers::pi, Vector3d::UnitX()).toRotationMatrix();
+        world.reference_to_world0.translation() = site_world + Vector3d(-70, -20, -30);
+        world.reference_to_image = image_to_world.inverse() * world.reference_to_world0;
+        world.motion_mm = c.head_motion_mm;
+        world.motion_deg = c.head_motion_deg;
+        world.phase = std::numbers::pi * u(rng);
+        world.motion_axis = Vector3d(u(rng), u(rng), u(rng)).normalized();
+
+        TrialOutcome out;
+        out.index = trial;
+        // Step 4: touch every fiducial with the calibrated tip; positions relative to the reference template.
+        std::vector<Vector3d> touched;
+        std::vector<Vector3d> image_points;
+        for (std::size_t k = 0; k < truth.fiducials_mm.size() && !c.registration_ideal; ++k) {
+            if (progress) progress("trial " + std::to_string(trial + 1) + ": touching fiducials", static_cast<int>(k),
+                                   static_cast<int>(truth.fiducials_mm.size()));
+            const Vector3d touch_img = truth.fiducials_mm[k];
+            const Vector3d touch_error = randomVector(rng, c.touch_error_mm);
+            Vector3d sum = Vector3d::Zero();
+            int n = 0;
+            for (int f = 0; f < c.touch_frames; ++f) {
+                const double t = bench.time();
+                const Isometry3d ref = world.referenceToWorld(t);
+                const Vector3d at = world.imageToWorld(t) * touch_img + touch_error;
+                const Isometry3d hp = handpieceFacing(true_axis, (Vector3d(0, 0.3, 1) + 0.2 * Vector3d(u(rng), u(rng), 0)).normalized(),
+                                                      true_tip, at);
+                const auto frame = bench.track(&hp, &ref);
+                const auto* h = tool(frame, hp_def.name);
+                const auto* r = tool(frame, "reference");
+                if (!h || !r) continue;
+                const RigidTransform ref_to_world(frames::kReference, frames::kTracker, r->pose->matrix());
+                sum += registration::toReference(ref_to_world, h->pose->matrix() * instrument.tip_mm);
+                ++n;
+            }
+            if (n == 0) continue;
+            touched.push_back(sum / n);
+            image_points.push_back(ordered.centers_mm[k]);
+        }
+        RigidTransform reference_to_image(frames::kReference, frames::kImage, world.reference_to_image);
+        if (!c.registration_ideal) {
+            registration::PairedOptions ro;
+            const auto reg = registration::registerPoints(image_points, touched, {plan.entry_mm, plan.apex_mm}, ro,
+                                                          frames::kImage, frames::kReference);
+            reference_to_image = reg.moving_to_fixed;
+            out.registration_fre_mm = reg.fre_rms_mm;
+            out.predicted_tre_mm = reg.predicted_tre_mm.empty() ? 0.0 : reg.predicted_tre_mm.back();
+        }
+        out.true_tre_mm =
+            (reference_to_image.matrix() * (world.reference_to_image.inverse() * plan.apex_mm) - plan.apex_mm).norm();
+
+        // Step 5: the operator drills following only the guidance.
+        navigation::NavigatorOptions no;
+        no.instrument_tool = hp_def.name;
+        no.reference_tool = "reference";
+        no.nerve_canal_mm = truth.canal_path_mm;  // the canal as traced in the plan
+        no.nerve_canal_radius_mm = truth.canal_radius_mm;
+        no.implant_radius_mm = implant.spec.diameter_mm / 2.0;
+        navigation::Navigator nav(instrument, reference_to_image, planned, no);
+        std::unique_ptr<navigation::SessionLogWriter> log;
+        if (!log_dir.empty()) {
+            char name[32];
+            std::snprintf(name, sizeof name, "trial_%02d.jsonl", trial + 1);
+            log = std::make_unique<navigation::SessionLogWriter>(log_dir / name, nav);
+        }
+        Isometry3d hp = handpieceFacing(true_axis, (dir_world + Vector3d(0.08 * u(rng), 0.08 * u(rng), 0)).normalized(),
+                                        true_tip,
+                                        world.imageToWorld(bench.time()) *
+                                            (plan.entry_mm - 2.0 * plan_dir + randomVector(rng, 1.0)));
+        const double length = planned.length();
+        double commanded = 0.0;
+        bool drilling = false, done = false;
+        std::vector<Vector3d> hole;  // true tip positions while drilling, true image frame
+        const int max_frames = c.approach_frames + 2 * c.drill_frames;
+        std::uniform_real_distribution<double> u01(0.0, 1.0);
+        Isometry3d last_image_to_world = world.imageToWorld(bench.time());
+        for (int frame_no = 0; frame_no < max_frames && !done; ++frame_no) {
+            if (frame_no == c.approach_frames) drilling = true;
+            const double t = bench.time();
+            // Once in its own hole the drill is carried along by the jaw's movement.
+            const Isometry3d image_to_world_now = world.imageToWorld(t);
+            if (drilling && commanded > 1.0) hp = image_to_world_now * last_image_to_world.inverse() * hp;
+            last_image_to_world = image_to_world_now;
+            const Isometry3d ref = world.referenceToWorld(t);
+            const bool blocked = drilling && c.blocked_fraction > 0 && u01(rng) < c.blocked_fraction;
+            const auto frame = bench.track(&hp, &ref, blocked ? c.blocked_camera : "");
+            const auto nf = nav.update(frame);
+            if (log) log->writeFrame(frame, nf, 0.0);
+            ++out.frames;
+            out.blocked_frames += blocked;
+            if (nf.state == navigation::GuidanceState::DEGRADED) ++out.degraded_frames;
+            if (nf.state == navigation::GuidanceState::INVALID) ++out.invalid_frames;
+            if (drilling) hole.push_back(world.imageToWorld(t).inverse() * tipWorld(hp, true_tip));
+            if (nf.state != navigation::GuidanceState::INVALID && nf.guidance) {
+                const auto& g = *nf.guidance;
+                if (drilling) {
+                    if (g.depth_to_apex_mm <= 0.02) {
+                        done = true;
+                        break;
+                    }
+                    commanded = std::min(length, commanded + length / c.drill_frames);
+                }
+                // What the display shows, mapped to the hand through the tracked reference and the registration.
+                const auto* r = tool(frame, "reference");
+                const Isometry3d shown_to_world = r->pose->matrix() * reference_to_image.matrix().inverse();
+                const Vector3d target = plan.entry_mm + commanded * plan_dir;
+                const double gain = c.operator_gain;
+                const Vector3d move = shown_to_world.linear() * (target - g.tip_mm) * gain;
+                const Eigen::Quaterniond align = Eigen::Quaterniond::FromTwoVectors(g.axis, plan_dir);
+                const Eigen::AngleAxisd aa(align);
+                const Eigen::Matrix3d turn =
+                    shown_to_world.linear() * Eigen::AngleAxisd(aa.angle() * gain, aa.axis()).toRotationMatrix() *
+                    shown_to_world.linear().transpose();
+                const Vector3d pivot = shown_to_world * g.tip_mm;
+                hp = Eigen::Translation3d(move) * rotationAbout(pivot, turn) * hp;
+            }
+            if (c.operator_on) {
+                // Tremor and drill jitter; once the drill runs in its own hole (past 1 mm), the bone passes on
+                // only part of the lateral motion and of the tilt.
+                const bool in_bone = drilling && commanded > 1.0;
+                const double lateral = in_bone ? c.in_bone_tremor_scale : 1.0;
+                const Vector3d tip_now = tipWorld(hp, true_tip);
+                const Vector3d axis_now = hp.linear() * true_axis;
+                Vector3d shake = randomVector(rng, c.tremor_mm) + randomVector(rng, c.jitter_mm);
+                const double along = shake.dot(axis_now);
+                shake = along * axis_now + lateral * (shake - along * axis_now);
+                hp = Eigen::Translation3d(shake) * rotationAbout(tip_now, randomRotation(rng, lateral * c.tremor_deg)) * hp;
+            }
+        }
+        out.completed = done;
+
+        // Step 6: the hole made by the true tool; its axis measured from points with measurement noise.
+        std::vector<Vector3d> measured;
+        for (int i = 0; i < c.hole_points && !hole.empty(); ++i) {
+            const auto idx = static_cast<std::size_t>(std::lround(
+                static_cast<double>(i) * static_cast<double>(hole.size() - 1) / std::max(1, c.hole_points - 1)));
+            measured.push_back(hole[idx] + randomVector(rng, c.hole_measurement_sigma_mm));
+        }
+        const auto [actual_entry, actual_apex] = deviation::boreholeEndpoints(measured, plan.entry_mm, plan.apex_mm);
+        // Step 7: deviations against the plan in the true image frame.
+        const auto d = deviation::computeDeviation(plan.entry_mm, plan.apex_mm, actual_entry, actual_apex);
+        out.planned_entry = plan.entry_mm;
+        out.planned_apex = plan.apex_mm;
+        out.actual_entry = actual_entry;
+        out.actual_apex = actual_apex;
+        out.entry_mm = d.entry_mm;
+        out.exit_mm = d.exit_mm;
+        out.angle_deg = d.angle_deg;
+        out.depth_mm = d.depth_mm;
+        out.lateral_exit_mm = d.lateral_exit_mm;
+        entries.push_back(d.entry_mm);
+        exits.push_back(d.exit_mm);
+        angles.push_back(d.angle_deg);
+        depths.push_back(std::abs(d.depth_mm));
+        result.trials.push_back(out);
+        if (progress) progress("trials", trial + 1, c.trials);
+    }
+    result.entry = statsOf(entries);
+    result.exit = statsOf(exits);
+    result.angle = statsOf(angles);
+    result.depth = statsOf(depths);
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return result;
+}
+
+std::vector<BudgetLine> runBudget(const ExperimentConfig& c, const Progress& progress,
+                                  const std::filesystem::path& log_dir) {
+    std::vector<std::pair<std::string, ExperimentConfig>> lines;
+    lines.push_back({"all sources", c});
+    auto v = c;
+    v.camera_calibration_ideal = true;
+    lines.push_back({"camera calibration ideal", v});
+    v = c;
+    v.instrument_calibration_ideal = true;
+    lines.push_back({"instrument calibration ideal", v});
+    v = c;
+    v.registration_ideal = true;
+    lines.push_back({"registration ideal", v});
+    v = c;
+    v.centroid_noise_scale = 0.0;
+    lines.push_back({"tracking noise off", v});
+    v = c;
+    v.operator_on = false;
+    lines.push_back({"operator off", v});
+    std::vector<BudgetLine> out;
+    for (const auto& [name, config] : lines) {
+        const auto stage = [&, name = name](const std::string& s, int done, int total) {
+            if (progress) progress(name + ": " + s, done, total);
+        };
+        // Only the full run's logs are kept.
+        out.push_back({name, runExperiment(config, stage, out.empty() ? log_dir : std::filesystem::path{})});
+    }
+    return out;
+}
+
+}  // namespace trident::experiment
