@@ -13,8 +13,10 @@ function(trident_add_test name)
         TRIDENT_DATA_DIR="${TRIDENT_DATA_DIR}"
         TRIDENT_FIXTURE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/fixture-plugins"
         TRIDENT_PLUGIN_DIR="${TRIDENT_PLUGIN_OUTPUT_DIR}"
-        TRIDENT_BIN="$<TARGET_FILE:trident>"
-        $<$<BOOL:${TRIDENT_SANITIZERS}>:TRIDENT_UNDER_SANITIZERS>)
+        TRIDENT_BIN="$<TARGET_FILE:trident>")
+    if(TRIDENT_SANITIZERS)
+        target_compile_definitions(${name} PRIVATE TRIDENT_UNDER_SANITIZERS)
+    endif()
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
     trident_own_target(${name})
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${T_LABEL})
