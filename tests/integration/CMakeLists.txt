@@ -6,7 +6,8 @@ add_dependencies(cli_test trident simulated_tracker trinocular_nir_tracker frame
     fiducial_registration implant_planner deviation_report good_fixture throws_on_configure throws_on_create)
 trident_add_test(tracking_cli_test LABEL integration SOURCES tracking_cli_test.cpp LIBS trident_kernel)
 add_dependencies(tracking_cli_test trident)
-trident_add_test(calibrate_cli_test LABEL integration SOURCES calibrate_cli_test.cpp LIBS trident_kernel)
+trident_add_test(calibrate_cli_test LABEL integration SOURCES calibrate_cli_test.cpp
+    LIBS trident_kernel trident_instrument_calibration)
 add_dependencies(calibrate_cli_test trident)
 # CLI tests of the patient-side and calibration components, one folder each.
 foreach(component dicom phantom registration planning deviation camera_calibration navigation)
