@@ -26,6 +26,6 @@ if [ "$what" = main ]; then
 fi
 
 build default
-ctest --preset default
+ctest --preset default -j "$(nproc)"
 build asan
-ctest --preset asan
+ctest --preset asan -j "$(nproc)"

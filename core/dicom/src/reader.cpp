@@ -19,7 +19,6 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <mutex>
 
 #include "internal.hpp"
 #include "trident/sdk/errors.hpp"
@@ -29,14 +28,26 @@ namespace {
 
 static_assert(std::endian::native == std::endian::little, "pixel decoding assumes a little-endian host");
 
-void initDcmtk() {
-    static std::once_flag once;
-    std::call_once(once, [] {
+// Registers the decoders on first use and removes them when the library unloads, so that DCMTK's
+// codec list does not outlive the process as a leak.
+struct DcmtkCodecs {
+    DcmtkCodecs() {
         OFLog::configure(OFLogger::FATAL_LOG_LEVEL);  // our errors say what is wrong; no DCMTK chatter
         DJDecoderRegistration::registerCodecs();
         DJLSDecoderRegistration::registerCodecs();
         DcmRLEDecoderRegistration::registerCodecs();
-    });
+    }
+    ~DcmtkCodecs() {
+        DcmRLEDecoderRegistration::cleanup();
+        DJLSDecoderRegistration::cleanup();
+        DJDecoderRegistration::cleanup();
+    }
+    DcmtkCodecs(const DcmtkCodecs&) = delete;
+    DcmtkCodecs& operator=(const DcmtkCodecs&) = delete;
+};
+
+void initDcmtk() {
+    static const DcmtkCodecs codecs;  // thread-safe one-time construction
 }
 
 std::string str(DcmItem* item, const DcmTagKey& tag) {
