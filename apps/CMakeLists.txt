@@ -1,1 +1,2 @@
-add_subdirectory(trident)
+# The command-line shell and headless harness (trident), and the clinical GUI (trident-gui).
+trident_add_component_dirs()

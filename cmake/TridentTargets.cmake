@@ -26,3 +26,16 @@ function(trident_add_plugin name)
     install(TARGETS ${name} LIBRARY DESTINATION ${TRIDENT_PLUGIN_INSTALL_DIR})
     set_property(GLOBAL APPEND PROPERTY TRIDENT_PLUGINS ${name})
 endfunction()
+
+# Adds every subfolder of the current source folder that has a CMakeLists.txt (one folder per component),
+# in name order, except those listed in EXCEPT (already added because others test for them).
+function(trident_add_component_dirs)
+    cmake_parse_arguments(D "" "" "EXCEPT" ${ARGN})
+    file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+    list(SORT children)
+    foreach(child IN LISTS children)
+        if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt AND NOT child IN_LIST D_EXCEPT)
+            add_subdirectory(${child})
+        endif()
+    endforeach()
+endfunction()

@@ -23,6 +23,5 @@ function(trident_add_test name)
 endfunction()
 
 add_subdirectory(fixtures/plugins)
-add_subdirectory(unit)
-add_subdirectory(integration)
-add_subdirectory(e2e)
+# unit, integration, e2e, and any further suite folder (gui, fuzz) with a CMakeLists.txt.
+trident_add_component_dirs(EXCEPT fixtures)

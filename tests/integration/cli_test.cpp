@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 
 #include "../unit/test_files.hpp"
 
@@ -48,7 +49,8 @@ TEST(Cli, PluginsJsonListsEveryBuiltPluginWithItsManifest) {
     const auto r = runStdout("plugins --json");
     ASSERT_EQ(r.code, 0) << r.out;
     const auto j = nlohmann::json::parse(r.out);
-    const std::map<std::string, nlohmann::json> expected = {
+    // The kinds of the plugins this test knows; any other plugin the build made must declare at least one.
+    const std::map<std::string, nlohmann::json> known = {
         {"simulated_tracker", {"tracker", "frame_source"}},
         {"trinocular_nir_tracker", {"tracker"}},
         {"frame_folder", {"frame_source"}},
@@ -56,18 +58,25 @@ TEST(Cli, PluginsJsonListsEveryBuiltPluginWithItsManifest) {
         {"fiducial_registration", {"registration"}},
         {"implant_planner", {"planner"}},
         {"deviation_report", {"reporter"}}};
+    std::set<std::string> built;
+    std::stringstream csv(TRIDENT_BUILT_PLUGINS);
+    for (std::string name; std::getline(csv, name, ',');) built.insert(name);
+    for (const auto& [name, kinds] : known) EXPECT_TRUE(built.count(name)) << name << " is not built";
     std::set<std::string> found;
     for (const auto& p : j.at("plugins")) {
         const std::string name = p.at("name");
         found.insert(name);
-        ASSERT_TRUE(expected.count(name)) << name;
-        EXPECT_EQ(p.at("kinds"), expected.at(name)) << name;
+        ASSERT_TRUE(built.count(name)) << name << " is not a plugin of this build";
+        if (known.count(name)) {
+            EXPECT_EQ(p.at("kinds"), known.at(name)) << name;
+        }
+        EXPECT_FALSE(p.at("kinds").empty()) << name;
         EXPECT_EQ(p.at("abi"), 1);
         EXPECT_FALSE(p.at("version").get<std::string>().empty());
         EXPECT_FALSE(p.at("description").get<std::string>().empty());
         EXPECT_EQ(p.at("path"), std::string(TRIDENT_PLUGIN_DIR) + "/" + name + ".so");
     }
-    EXPECT_EQ(found.size(), expected.size()) << r.out;
+    EXPECT_EQ(found, built) << r.out;
     EXPECT_TRUE(j.at("refused").empty()) << r.out;
 }
 

@@ -4,9 +4,5 @@ trident_add_test(config_test LABEL unit SOURCES json_reader_test.cpp site_config
 trident_add_test(kernel_test LABEL unit SOURCES sha256_test.cpp monitor_test.cpp LIBS trident_kernel)
 trident_add_test(simulation_test LABEL unit SOURCES motion_test.cpp pose_simulator_test.cpp
     LIBS trident_simulation)
-foreach(component camera detection matching image_simulation tracking tool_identification instrument_calibration
-        dicom phantom registration planning deviation camera_calibration navigation)
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
-        add_subdirectory(${component})
-    endif()
-endforeach()
+# One folder per component.
+trident_add_component_dirs()
