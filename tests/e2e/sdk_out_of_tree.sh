@@ -12,6 +12,8 @@ test -f "$work/prefix/include/trident/sdk/sdk.hpp"
 
 cmake -S "$source/sdk/examples/example_tracker" -B "$work/example" -G Ninja \
     -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release > "$work/configure.log"
+grep -q "Trident plugin ABI version $(sed -n 's/.*kPluginAbiVersion = \([0-9]*\).*/\1/p' "$source/sdk/include/trident/sdk/version.hpp")\$" "$work/configure.log" \
+    || { echo "TRIDENT_PLUGIN_ABI_VERSION of the installed package differs from kPluginAbiVersion"; cat "$work/configure.log"; exit 1; }
 cmake --build "$work/example" > "$work/build.log"
 test -f "$work/example/example_tracker.so"
 

@@ -5,7 +5,7 @@ trident_add_test(cli_test LABEL integration SOURCES cli_test.cpp LIBS trident_ke
 # Every plugin the build makes must be listed by `trident plugins`.
 get_property(built_plugins GLOBAL PROPERTY TRIDENT_PLUGINS)
 string(REPLACE ";" "," built_plugins_csv "${built_plugins}")
-target_compile_definitions(cli_test PRIVATE TRIDENT_BUILT_PLUGINS="${built_plugins_csv}")
+target_compile_definitions(cli_test PRIVATE TRIDENT_BUILT_PLUGINS="${built_plugins_csv}" TRIDENT_VERSION_STRING="${PROJECT_VERSION}")
 add_dependencies(cli_test trident ${built_plugins} good_fixture throws_on_configure throws_on_create)
 trident_add_test(tracking_cli_test LABEL integration SOURCES tracking_cli_test.cpp LIBS trident_kernel)
 add_dependencies(tracking_cli_test trident)

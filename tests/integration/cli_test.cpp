@@ -13,6 +13,7 @@
 #include "../unit/test_files.hpp"
 
 #include "cli_run.hpp"
+#include "trident/sdk/version.hpp"
 
 namespace {
 
@@ -36,7 +37,7 @@ std::string simulatorSite(const trident::test::TempDir& dir, const std::string& 
 TEST(Cli, VersionAndUsageExitCodes) {
     const auto v = run("--version");
     EXPECT_EQ(v.code, 0);
-    EXPECT_NE(v.out.find("trident 0.1.0"), std::string::npos) << v.out;
+    EXPECT_NE(v.out.find("trident " TRIDENT_VERSION_STRING), std::string::npos) << v.out;
     EXPECT_EQ(run("").code, 2);
     EXPECT_EQ(run("--no-such-flag").code, 2);
     EXPECT_EQ(run("run").code, 2);  // SITE is required
@@ -71,7 +72,7 @@ TEST(Cli, PluginsJsonListsEveryBuiltPluginWithItsManifest) {
             EXPECT_EQ(p.at("kinds"), known.at(name)) << name;
         }
         EXPECT_FALSE(p.at("kinds").empty()) << name;
-        EXPECT_EQ(p.at("abi"), 1);
+        EXPECT_EQ(p.at("abi"), trident::kPluginAbiVersion);
         EXPECT_FALSE(p.at("version").get<std::string>().empty());
         EXPECT_FALSE(p.at("description").get<std::string>().empty());
         EXPECT_EQ(p.at("path"), std::string(TRIDENT_PLUGIN_DIR) + "/" + name + ".so");

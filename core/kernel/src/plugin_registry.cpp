@@ -190,4 +190,8 @@ std::shared_ptr<Reporter> PluginRegistry::createReporter(const std::string& plug
     return create(plugin, PluginKind::Reporter, &PluginFactories::reporter);
 }
 
+std::shared_ptr<TrackingSink> PluginRegistry::createTrackingSink(const std::string& plugin) const {
+    return create(plugin, PluginKind::TrackingSink, &PluginFactories::tracking_sink);
+}
+
 }  // namespace trident::kernel

@@ -70,4 +70,33 @@ TrackerOpenResult Session::openTracker() {
     return result;
 }
 
+std::vector<SinkOpenResult> Session::openSinks() {
+    std::vector<SinkOpenResult> results;
+    for (const auto& spec : site_.sinks) {
+        SinkOpenResult r{spec.plugin, nullptr, {}, false};
+        try {
+            auto sink = registry_.createTrackingSink(spec.plugin);
+            sink->configure(spec.config, site_.tools);
+            sink->start();
+            r.sink = std::move(sink);
+        } catch (const ConfigError& e) {
+            r.error = "sink plugin '" + spec.plugin + "' rejected its configuration: " + e.what();
+            r.bad_config = true;
+        } catch (const PluginError& e) {
+            r.error = e.what();
+        } catch (const std::exception& e) {
+            r.error = "sink plugin '" + spec.plugin + "' failed to start: " + e.what();
+        } catch (...) {
+            r.error = "sink plugin '" + spec.plugin + "' threw a non-standard exception";
+        }
+        if (r.sink) {
+            bus_.publish({"plugin", spec.plugin, Severity::Info, "sink '" + spec.plugin + "' started", now()});
+        } else {
+            bus_.publish({"plugin", spec.plugin, Severity::Alarm, r.error, now()});
+        }
+        results.push_back(std::move(r));
+    }
+    return results;
+}
+
 }  // namespace trident::kernel

@@ -55,7 +55,7 @@ DeviceSpec readDevice(const JsonReader& node, const fs::path& base) {
 SiteConfig loadSiteConfig(const fs::path& file) {
     const config::Json json = config::readJsonFile(file);
     const JsonReader root(json, file.string());
-    root.expectObject({"site", "plugins", "tracker", "frame_source", "tools", "calibration", "logging"});
+    root.expectObject({"site", "plugins", "tracker", "frame_source", "sinks", "tools", "calibration", "logging"});
     SiteConfig site;
     site.file = file;
     const fs::path base = fs::absolute(file).parent_path();
@@ -80,6 +80,10 @@ SiteConfig loadSiteConfig(const fs::path& file) {
     if (auto source = root.optionalChild("frame_source")) site.frame_source = readDevice(*source, base);
     for (auto* spec : {&site.tracker, &site.frame_source}) {
         if (*spec) (*spec)->config.tools = site.tools;
+    }
+    for (const auto& sink : root.array("sinks", false)) {
+        site.sinks.push_back(readDevice(sink, base));
+        site.sinks.back().config.tools = site.tools;
     }
     if (auto cal = root.optionalString("calibration")) {
         site.calibration = resolve(base, *cal);

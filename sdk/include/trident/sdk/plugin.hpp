@@ -17,13 +17,14 @@
 #include "trident/sdk/planner.hpp"
 #include "trident/sdk/registration.hpp"
 #include "trident/sdk/reporter.hpp"
+#include "trident/sdk/sink.hpp"
 #include "trident/sdk/tracker.hpp"
 #include "trident/sdk/version.hpp"
 #include "trident/sdk/volume.hpp"
 
 namespace trident {
 
-enum class PluginKind { Tracker, FrameSource, VolumeSource, Registration, InstrumentModel, Planner, Reporter };
+enum class PluginKind { Tracker, FrameSource, VolumeSource, Registration, InstrumentModel, Planner, Reporter, TrackingSink };
 
 constexpr std::string_view toString(PluginKind k) {
     switch (k) {
@@ -34,6 +35,7 @@ constexpr std::string_view toString(PluginKind k) {
         case PluginKind::InstrumentModel: return "instrument_model";
         case PluginKind::Planner: return "planner";
         case PluginKind::Reporter: return "reporter";
+        case PluginKind::TrackingSink: return "tracking_sink";
     }
     return "unknown";
 }
@@ -49,6 +51,7 @@ struct PluginFactories {
     Factory<InstrumentModelSource> instrument_model;
     Factory<Planner> planner;
     Factory<Reporter> reporter;
+    Factory<TrackingSink> tracking_sink;
 };
 
 struct PluginManifest {
@@ -72,6 +75,7 @@ struct PluginDescriptor {
         if (factories.instrument_model) k.push_back(PluginKind::InstrumentModel);
         if (factories.planner) k.push_back(PluginKind::Planner);
         if (factories.reporter) k.push_back(PluginKind::Reporter);
+        if (factories.tracking_sink) k.push_back(PluginKind::TrackingSink);
         return k;
     }
 };

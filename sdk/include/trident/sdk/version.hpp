@@ -4,9 +4,9 @@
 
 namespace trident {
 
-inline constexpr const char* kSdkVersion = "0.1.0";
+inline constexpr const char* kSdkVersion = "0.2.0";
 
 // Bumped whenever an SDK interface or type crossing the plugin boundary changes layout.
-inline constexpr std::uint32_t kPluginAbiVersion = 1;
+inline constexpr std::uint32_t kPluginAbiVersion = 2;  // 2: tracking sinks
 
 }  // namespace trident

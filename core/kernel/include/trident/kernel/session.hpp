@@ -3,6 +3,7 @@
 // command-line shell and the clinical app.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "trident/kernel/events.hpp"
 #include "trident/kernel/plugin_registry.hpp"
@@ -14,6 +15,13 @@ struct TrackerOpenResult {
     std::shared_ptr<TrackerDevice> tracker;  // null on failure
     std::string error;
     bool bad_config = false;  // the failure was a configuration error (exit code 2)
+};
+
+struct SinkOpenResult {
+    std::string plugin;
+    std::shared_ptr<TrackingSink> sink;  // null on failure
+    std::string error;
+    bool bad_config = false;
 };
 
 class Session {
@@ -31,6 +39,9 @@ public:
     // Creates and configures the site's tracker. A plugin that throws while it is created or
     // configured is reported on the bus and skipped: the result carries the reason.
     TrackerOpenResult openTracker();
+    // Creates, configures and starts each of the site's tracking sinks, in site order; a sink that
+    // fails is reported on the bus and returned with its reason, the others still open.
+    std::vector<SinkOpenResult> openSinks();
 
 private:
     SiteConfig site_;

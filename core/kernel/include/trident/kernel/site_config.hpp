@@ -29,6 +29,7 @@ struct SiteConfig {
     LoadPolicy policy;
     std::optional<DeviceSpec> tracker;
     std::optional<DeviceSpec> frame_source;  // for trackers that need camera frames
+    std::vector<DeviceSpec> sinks;           // consumers of the tracking stream (streaming, recording)
     std::vector<ToolDefinition> tools;
     std::optional<std::filesystem::path> calibration;
     LogSettings log;
