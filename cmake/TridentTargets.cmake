@@ -28,13 +28,16 @@ function(trident_add_plugin name)
 endfunction()
 
 # Adds every subfolder of the current source folder that has a CMakeLists.txt (one folder per component),
-# in name order, except those listed in EXCEPT (already added because others test for them).
+# in name order, except those listed in EXCEPT and those named in the cache list TRIDENT_EXCLUDE_COMPONENTS
+# (a build without some components, e.g. -DTRIDENT_EXCLUDE_COMPONENTS="trident_gui;genicam").
+set(TRIDENT_EXCLUDE_COMPONENTS "" CACHE STRING "Component folders (plugins, core, apps, tests) left out of the build")
 function(trident_add_component_dirs)
     cmake_parse_arguments(D "" "" "EXCEPT" ${ARGN})
     file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
     list(SORT children)
     foreach(child IN LISTS children)
-        if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt AND NOT child IN_LIST D_EXCEPT)
+        if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt AND NOT child IN_LIST D_EXCEPT
+           AND NOT child IN_LIST TRIDENT_EXCLUDE_COMPONENTS)
             add_subdirectory(${child})
         endif()
     endforeach()

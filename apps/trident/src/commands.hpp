@@ -23,6 +23,7 @@ Runner addRegisterCommand(CLI::App& app);
 Runner addPlanCommand(CLI::App& app);
 Runner addReportCommand(CLI::App& app);
 Runner addReplayCommand(CLI::App& app);
+Runner addCaseCommand(CLI::App& app);
 
 // Subcommands of a parent command: each adds itself under `parent` and returns its runner.
 Runner addCalibrateCamerasCommand(CLI::App& parent);  // calibrate cameras

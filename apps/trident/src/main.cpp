@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
     add(cli::addPlanCommand(app));
     add(cli::addReportCommand(app));
     add(cli::addReplayCommand(app));
+    add(cli::addCaseCommand(app));
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

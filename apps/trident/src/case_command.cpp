@@ -1,0 +1,121 @@
+// trident case status DIR [--json]
+// trident case record DIR STEP FILE [--anatomy A.json]
+//   drives a case's workflow from the command line: each step's result is the JSON another command wrote
+//   (see navigation/case_setup.hpp); recording a step invalidates the steps that depend on it.
+#include <iostream>
+
+#include "commands.hpp"
+#include "trident/config/json_reader.hpp"
+#include "trident/navigation/case_setup.hpp"
+#include "trident/navigation/workflow.hpp"
+
+namespace trident::cli {
+namespace {
+
+namespace nav = navigation;
+
+std::string stepList() {
+    std::string s;
+    for (nav::Step step : nav::kAllSteps) s += (s.empty() ? "" : ", ") + std::string(nav::toString(step));
+    return s;
+}
+
+config::Json statusJson(const nav::CaseWorkflow& wf) {
+    config::Json j{{"case", wf.folder().string()}, {"steps", config::Json::array()}};
+    for (nav::Step s : nav::kAllSteps) {
+        config::Json missing = config::Json::array();
+        for (nav::Step m : wf.missing(s)) missing.push_back(nav::toString(m));
+        const bool done = wf.done(s);
+        j["steps"].push_back({{"step", nav::toString(s)},
+                              {"state", done ? "done" : (missing.empty() ? "available" : "waiting")},
+                              {"waiting_for", missing}});
+    }
+    const auto next = wf.next();
+    j["next"] = next ? config::Json(nav::toString(*next)) : config::Json(nullptr);
+    return j;
+}
+
+void printStatus(const config::Json& j) {
+    std::cout << "case " << j.at("case").get<std::string>() << "\n";
+    for (const auto& s : j.at("steps")) {
+        std::cout << "  " << s.at("step").get<std::string>() << ": " << s.at("state").get<std::string>();
+        if (!s.at("waiting_for").empty()) {
+            std::cout << " (needs";
+            for (const auto& m : s.at("waiting_for")) std::cout << " " << m.get<std::string>();
+            std::cout << ")";
+        }
+        std::cout << "\n";
+    }
+    std::cout << "  next: " << (j.at("next").is_null() ? "none, the case is complete" : j.at("next").get<std::string>())
+              << "\n";
+}
+
+}  // namespace
+
+Runner addCaseCommand(CLI::App& app) {
+    struct Options {
+        std::string dir, step, file, anatomy;
+        bool json = false;
+    };
+    auto opt = std::make_shared<Options>();
+    auto* cmd = app.add_subcommand("case", "A case's workflow: load image, plan, calibrate, register, navigate, verify");
+    cmd->require_subcommand(1);
+    auto* status = cmd->add_subcommand("status", "What is done, what may run next and what each step waits for");
+    status->add_option("DIR", opt->dir, "Case folder (created when absent)")->required();
+    status->add_flag("--json", opt->json, "JSON on stdout");
+    auto* record = cmd->add_subcommand("record", "Record a step's result (the JSON another trident command wrote)");
+    record->add_option("DIR", opt->dir, "Case folder (created when absent)")->required();
+    record->add_option("STEP", opt->step, "One of " + stepList())->required();
+    record->add_option("FILE", opt->file,
+                       "load_image: `dicom info --json`; plan: the plan file; calibrate_instrument: the instrument "
+                       "file; register: `register --json`; verify: `report --json`")
+        ->required()
+        ->check(CLI::ExistingFile);
+    record->add_option("--anatomy", opt->anatomy, "With plan: the anatomy file (nerve canal) the plan was checked against")
+        ->check(CLI::ExistingFile);
+    record->add_flag("--json", opt->json, "The case status after recording, as JSON");
+    return [opt, record]() -> int {
+        auto wf = nav::CaseWorkflow::open(opt->dir);
+        if (record->parsed()) {
+            const auto step = nav::stepFromString(opt->step);
+            if (!step) throw ConfigError("STEP", "expected one of " + stepList() + "; got \"" + opt->step + "\"");
+            if (*step == nav::Step::NAVIGATE)
+                throw ConfigError("STEP", "navigate is recorded by `trident run SITE --headless --case DIR`");
+            if (!opt->anatomy.empty() && *step != nav::Step::PLAN)
+                throw ConfigError("--anatomy", "only the plan step takes an anatomy file");
+            config::Json result = config::readJsonFile(opt->file);
+            if (*step == nav::Step::PLAN) {
+                config::Json wrapped{{"plan", result}};
+                if (!opt->anatomy.empty()) wrapped["anatomy"] = config::readJsonFile(opt->anatomy);
+                result = std::move(wrapped);
+            }
+            nav::checkStepResult(*step, result, opt->file);
+            std::vector<nav::Step> invalidated;
+            for (nav::Step s : nav::kAllSteps) {
+                if (wf.done(s)) invalidated.push_back(s);
+            }
+            try {
+                wf.complete(*step, result);
+            } catch (const nav::WorkflowRefused& e) {
+                std::cerr << "trident: " << e.what() << "\n";
+                return kBadInput;
+            }
+            std::erase_if(invalidated, [&](nav::Step s) { return wf.done(s); });
+            if (!opt->json) {
+                std::cout << "recorded " << nav::toString(*step) << " from " << opt->file << "\n";
+                for (nav::Step s : invalidated)
+                    std::cout << "  " << nav::toString(s) << " is no longer valid (kept as " << nav::toString(s)
+                              << ".stale.json): redo it\n";
+            }
+        }
+        const auto j = statusJson(wf);
+        if (opt->json) {
+            std::cout << j.dump(2) << "\n";
+        } else {
+            printStatus(j);
+        }
+        return kOk;
+    };
+}
+
+}  // namespace trident::cli

@@ -1,0 +1,184 @@
+// trident case + trident run --case: a case driven from the command line, navigated live with the pose-level
+// simulator. The handpiece pivots about a point whose position in the reference frame is known, so the
+// guidance must put the drill tip on the planned entry.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "../../unit/test_files.hpp"
+#include "../cli_run.hpp"
+
+using nlohmann::json;
+using trident::test::run;
+using trident::test::runStdout;
+
+namespace {
+
+// Reference static at (40, 80, 880) without rotation; the handpiece tip pivots at (0, 20, 900).
+const Eigen::Vector3d kReference(40.0, 80.0, 880.0);
+const Eigen::Vector3d kPivot(0.0, 20.0, 900.0);
+
+json arr(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+const json kIdentity = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+
+struct CaseFixture {
+    trident::test::TempDir dir;
+    std::filesystem::path site, plan, instrument, registration, image, case_dir;
+    Eigen::Vector3d entry;
+
+    CaseFixture() {
+        const std::string src = TRIDENT_SOURCE_DIR;
+        json s = {{"site", "case navigation test"},
+                  {"tracker",
+                   {{"plugin", "simulated_tracker"},
+                    {"params",
+                     {{"rate_hz", 60},
+                      {"realtime", true},
+                      {"seed", 3},
+                      {"noise", {{"position_mm", 0.01}, {"rotation_deg", 0.005}}},
+                      {"motions",
+                       json::array({{{"tool", "handpiece"}, {"type", "pivot"}, {"pivot", arr(kPivot)},
+                                     {"cone_deg", 20}, {"period_s", 3}},
+                                    {{"tool", "reference"}, {"type", "static"}, {"position", arr(kReference)},
+                                     {"rotation_deg", {0, 0, 0}}}})}}}}},
+                  {"tools", {src + "/resources/tools/handpiece_t.json", src + "/resources/tools/reference_jaw.json"}},
+                  {"logging", {{"dir", (dir.path() / "logs").string()}}}};
+        site = dir.write("site.json", s.dump(2));
+        entry = kPivot - kReference;  // the pivot in the reference frame = the image frame (identity registration)
+        const Eigen::Vector3d apex = entry + 8.0 * Eigen::Vector3d(0.0, 0.17, -0.985).normalized();
+        plan = dir.write("plan.json", json{{"series_uid", "1.2.3.4"},
+                                           {"implant", {{"system", "GBL"}, {"id", "GBL-3.3x8"},
+                                                        {"diameter_mm", 3.3}, {"length_mm", 8.0}}},
+                                           {"entry_mm", arr(entry)},
+                                           {"apex_mm", arr(apex)}}
+                                          .dump(2));
+        instrument = dir.write("instrument.json", json{{"name", "handpiece-A"},
+                                                       {"tool", "handpiece"},
+                                                       {"tip_mm", {0.0, -25.0, -140.0}},
+                                                       {"axis", {0.0, 0.17, -0.985}},
+                                                       {"drill_model_to_tool", kIdentity},
+                                                       {"drill_lengths_mm", json::array()}}
+                                                      .dump(2));
+        registration = dir.write(
+            "registration.json",
+            json{{"transform", {{"from", "reference"}, {"to", "image"}, {"matrix", kIdentity}}}, {"fre_rms_mm", 0.05}}
+                .dump(2));
+        image = dir.write("image.json", json{{"series", json::array({{{"series_uid", "1.2.3.4"}}})}}.dump(2));
+        case_dir = dir.path() / "case";
+    }
+    std::string record(const std::string& step, const std::filesystem::path& file) const {
+        return "case record " + case_dir.string() + " " + step + " " + file.string();
+    }
+};
+
+json caseStatus(const std::filesystem::path& case_dir) {
+    const auto r = runStdout("case status " + case_dir.string() + " --json");
+    EXPECT_EQ(r.code, 0) << r.out;
+    return json::parse(r.out);
+}
+
+std::string stateOf(const json& st, const std::string& step) {
+    for (const auto& s : st.at("steps")) {
+        if (s.at("step") == step) return s.at("state");
+    }
+    return "?";
+}
+
+}  // namespace
+
+TEST(CaseCli, StepsRecordInOrderAndRedoingOneInvalidatesItsDependants) {
+    CaseFixture f;
+    auto st = caseStatus(f.case_dir);
+    EXPECT_EQ(st.at("next"), "load_image");
+    EXPECT_EQ(stateOf(st, "plan"), "waiting");
+
+    const auto refused = run(f.record("plan", f.plan));
+    EXPECT_EQ(refused.code, 2) << refused.out;
+    EXPECT_NE(refused.out.find("load_image"), std::string::npos) << refused.out;
+
+    ASSERT_EQ(run(f.record("load_image", f.image)).code, 0);
+    ASSERT_EQ(run(f.record("plan", f.plan)).code, 0);
+    ASSERT_EQ(run(f.record("calibrate_instrument", f.instrument)).code, 0);
+    ASSERT_EQ(run(f.record("register", f.registration)).code, 0);
+    st = caseStatus(f.case_dir);
+    EXPECT_EQ(st.at("next"), "navigate");
+
+    // Re-planning leaves the instrument calibration and the registration as they were.
+    const auto redo = run(f.record("plan", f.plan));
+    ASSERT_EQ(redo.code, 0) << redo.out;
+    st = caseStatus(f.case_dir);
+    EXPECT_EQ(stateOf(st, "plan"), "done");
+    EXPECT_EQ(stateOf(st, "calibrate_instrument"), "done");
+}
+
+TEST(CaseCli, BadStepResultsNameTheFileAndField) {
+    CaseFixture f;
+    ASSERT_EQ(run(f.record("load_image", f.image)).code, 0);
+    ASSERT_EQ(run(f.record("plan", f.plan)).code, 0);
+    const auto bad_reg = f.dir.write(
+        "bad_reg.json", json{{"transform", {{"from", "tracker"}, {"to", "image"}, {"matrix", kIdentity}}},
+                             {"fre_rms_mm", 0.1}}
+                            .dump());
+    auto r = run(f.record("calibrate_instrument", f.instrument));
+    ASSERT_EQ(r.code, 0) << r.out;
+    r = run(f.record("register", bad_reg));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.out.find("bad_reg.json: /transform/from"), std::string::npos) << r.out;
+    const auto bad_instrument = f.dir.write("bad_instrument.json", json{{"name", "x"}, {"tool", "handpiece"}}.dump());
+    r = run(f.record("calibrate_instrument", bad_instrument));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.out.find("bad_instrument.json"), std::string::npos) << r.out;
+    r = run(f.record("drill", f.instrument));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.out.find("expected one of load_image"), std::string::npos) << r.out;
+    // Navigating a case without its registration is refused before anything starts.
+    r = run("run " + f.site.string() + " --headless --duration 1 --case " + f.case_dir.string());
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.out.find("register"), std::string::npos) << r.out;
+}
+
+TEST(CaseCli, RunNavigatesTheCaseLiveAndItsLogReplaysExactly) {
+    CaseFixture f;
+    for (const auto& [step, file] : {std::pair{"load_image", f.image}, std::pair{"plan", f.plan},
+                                     std::pair{"calibrate_instrument", f.instrument},
+                                     std::pair{"register", f.registration}}) {
+        ASSERT_EQ(run(f.record(step, file)).code, 0) << step;
+    }
+    const auto r = runStdout("run " + f.site.string() + " --headless --duration 2.5 --json --case " + f.case_dir.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    std::istringstream lines(r.out);
+    int guided = 0;
+    for (std::string line; std::getline(lines, line);) {
+        const auto j = json::parse(line);
+        ASSERT_TRUE(j.contains("guidance")) << line;
+        const auto& g = j.at("guidance");
+        ASSERT_EQ(g.at("state"), "VALID") << line;
+        // The tip sits on the pivot = the planned entry; only the simulated noise separates them.
+        EXPECT_LT(g.at("entry_distance_mm").get<double>(), 0.1) << line;
+        EXPECT_NEAR(g.at("depth_to_apex_mm").get<double>(), 8.0, 0.1) << line;
+        ++guided;
+    }
+    EXPECT_GE(guided, 2);
+
+    const auto st = caseStatus(f.case_dir);
+    EXPECT_EQ(stateOf(st, "navigate"), "done");
+    EXPECT_EQ(st.at("next"), "verify");
+    std::ifstream in(f.case_dir / "navigate.json");
+    const auto nav = json::parse(in);
+    EXPECT_GT(nav.at("frames").get<int>(), 60);
+    EXPECT_EQ(nav.at("valid_frames"), nav.at("frames"));
+    const auto replay = runStdout("replay " + nav.at("session_log").get<std::string>() + " --json");
+    ASSERT_EQ(replay.code, 0) << replay.out;
+    const auto rj = json::parse(replay.out);
+    EXPECT_EQ(rj.at("mismatches"), 0);
+    EXPECT_EQ(rj.at("frames"), nav.at("frames"));
+
+    // A new registration makes the navigation no longer valid: it must be redone.
+    ASSERT_EQ(run(f.record("register", f.registration)).code, 0);
+    EXPECT_EQ(stateOf(caseStatus(f.case_dir), "navigate"), "available");
+}
