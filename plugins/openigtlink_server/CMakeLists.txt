@@ -1,0 +1,2 @@
+trident_add_plugin(openigtlink_server openigtlink_server.cpp)
+target_link_libraries(openigtlink_server PRIVATE trident_igt trident_config)

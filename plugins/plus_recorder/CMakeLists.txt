@@ -1,0 +1,2 @@
+trident_add_plugin(plus_recorder plus_recorder.cpp)
+target_link_libraries(plus_recorder PRIVATE trident_igt trident_config Threads::Threads)

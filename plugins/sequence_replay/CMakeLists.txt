@@ -1,0 +1,2 @@
+trident_add_plugin(sequence_replay sequence_replay.cpp)
+target_link_libraries(sequence_replay PRIVATE trident_igt trident_config)
