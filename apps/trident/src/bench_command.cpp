@@ -305,12 +305,36 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
         }
     }
     // 3. One camera blocked: every tool still tracked (DEGRADED), marker RMS from the other two.
-    json blocked = json::object(), blocked_tracked = json::object(), blocked_statuses = json::object();
+    // A tool-frame that is not DEGRADED is "unobservable" when one of its LEDs cannot be seen as its own
+    // blob in one of the two remaining cameras: out of the image, or its disc overlapping another LED's
+    // disc there (two discs closer than their apparent radii plus 3 sigma of blur merge into one blob).
+    const auto unobservable = [&](const simulation::TripletTruth& truth, const std::string& tool,
+                                  const std::string& blocked_camera) {
+        for (const auto& cam : rig.cameras) {
+            if (cam.name() == blocked_camera) continue;
+            const double f = cam.K()(0, 0);
+            const auto radius = [&](const simulation::MarkerTruth& m) {
+                return 0.5 * f * scene.image.led.diameter_mm / std::max(1.0, cam.toCamera(m.world).z());
+            };
+            for (const auto& m : truth.markers) {
+                if (m.tool != tool) continue;
+                if (!m.visible.at(cam.name())) return true;
+                for (const auto& q : truth.markers) {
+                    if (&q == &m || !q.visible.at(cam.name())) continue;
+                    const double gap = (m.pixel.at(cam.name()) - q.pixel.at(cam.name())).norm();
+                    if (gap < radius(m) + radius(q) + 3.0 * scene.image.led.blur_sigma_px) return true;
+                }
+            }
+        }
+        return false;
+    };
+    json blocked = json::object(), blocked_tracked = json::object(), blocked_statuses = json::object(),
+         blocked_observable = json::object(), blocked_unobservable = json::object();
     for (const auto& cam : rig.cameras) {
         simulation::Faults faults;
         faults.blocked_cameras = {cam.name()};
         Stats s;
-        int tracked = 0, total = 0;
+        int tracked = 0, total = 0, not_observable = 0;
         for (int f = 0; f < std::max(20, frames / 5); ++f) {
             std::vector<simulation::PlacedTool> placed;
             for (const auto& t : scene.tools) placed.push_back({t, randomVisiblePose(rig, t, rng, 600.0, 1200.0)});
@@ -320,7 +344,11 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
                 ++total;
                 auto& count = blocked_statuses[cam.name()][std::string(toString(t.status))];
                 count = count.is_null() ? 1 : count.get<int>() + 1;
-                if (t.status == ToolStatus::DEGRADED) ++tracked;
+                if (t.status == ToolStatus::DEGRADED) {
+                    ++tracked;
+                } else if (unobservable(r.truth, t.name, cam.name())) {
+                    ++not_observable;
+                }
                 if (!t.pose || t.status != ToolStatus::DEGRADED) continue;
                 for (const auto& tool : scene.tools) {
                     if (tool.name != t.name) continue;
@@ -331,6 +359,8 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
         }
         blocked[cam.name()] = s.rms();
         blocked_tracked[cam.name()] = total ? double(tracked) / total : 0.0;
+        blocked_unobservable[cam.name()] = not_observable;
+        blocked_observable[cam.name()] = total > not_observable ? double(tracked) / (total - not_observable) : 0.0;
     }
     // 4. Tool-tip RMS of the T-type handpiece at 900 mm.
     Stats tip;
@@ -363,6 +393,9 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
              {"blocked_camera_rms_mm", blocked},
              {"blocked_camera_tracked_fraction", blocked_tracked},
              {"blocked_camera_statuses", blocked_statuses},
+             // Tool-frames lost because an LED merged with another or left the image in a remaining camera.
+             {"blocked_camera_unobservable", blocked_unobservable},
+             {"blocked_camera_tracked_fraction_of_observable", blocked_observable},
              {"tip_rms_mm", tip.rms()},
              {"tip", tip.toJson()},
              {"parameters",
