@@ -1,10 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# trident_add_test(<name> LABEL <label> SOURCES <files>... [LIBS <targets>...])
+# trident_add_test(<name> LABEL <label> SOURCES <files>... [LIBS <targets>...] [PROPERTIES <ctest properties>...])
 # TRIDENT_UNDER_SANITIZERS is defined in sanitizer builds (tests too slow there skip with a message).
 function(trident_add_test name)
-    cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+    cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS;PROPERTIES" ${ARGN})
     add_executable(${name} ${T_SOURCES})
     target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS})
     target_compile_definitions(${name} PRIVATE
@@ -19,7 +19,7 @@ function(trident_add_test name)
     endif()
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
     trident_own_target(${name})
-    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${T_LABEL})
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${T_LABEL} ${T_PROPERTIES})
 endfunction()
 
 add_subdirectory(fixtures/plugins)

@@ -10,7 +10,7 @@ add_library(trident_kernel SHARED
 add_library(Trident::kernel ALIAS trident_kernel)
 target_include_directories(trident_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(trident_kernel
-    PUBLIC trident_sdk trident_config
+    PUBLIC trident_sdk trident_config trident_frame_io
     PRIVATE Boost::headers OpenSSL::Crypto spdlog::spdlog ${CMAKE_DL_LIBS})
 target_compile_definitions(trident_kernel PRIVATE BOOST_DLL_USE_STD_FS
     TRIDENT_SOURCE_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")

@@ -285,6 +285,10 @@ Runner addRunCommand(CLI::App& app) {
                     auto j = statusJson(elapsed(), monitor, opened.error);
                     if (guidance) j["guidance"] = guidanceJson(*guidance);
                     for (const auto& r : sinks) j["sinks"][r.plugin] = r.sink->statusLine();
+                    if (const auto rec = session.recordingStats()) {
+                        j["recording"] = {{"delivered", rec->delivered}, {"written", rec->written},
+                                          {"dropped", rec->dropped}, {"error", rec->error}};
+                    }
                     std::cout << j.dump() << std::endl;
                 } else {
                     printStatus(elapsed(), monitor, opened.error);
@@ -292,6 +296,11 @@ Runner addRunCommand(CLI::App& app) {
                     for (const auto& r : sinks) {
                         const auto line = r.sink->statusLine();
                         if (!line.empty()) std::cout << "  " << r.plugin << ": " << line << std::endl;
+                    }
+                    if (const auto rec = session.recordingStats()) {
+                        std::cout << "  frame triplets: " << rec->written << " of " << rec->delivered << " written, "
+                                  << rec->dropped << " dropped" << (rec->error.empty() ? "" : ", stopped: " + rec->error)
+                                  << std::endl;
                     }
                 }
             }
@@ -318,6 +327,10 @@ Runner addRunCommand(CLI::App& app) {
             spdlog::info("navigation recorded in case {}: {} frames ({} valid, {} degraded, {} invalid)",
                          nav->workflow.folder().string(), total, nav->frames[GuidanceState::VALID],
                          nav->frames[GuidanceState::DEGRADED], nav->frames[GuidanceState::INVALID]);
+        }
+        if (const auto rec = session.recordingStats()) {
+            spdlog::info("frame triplets recorded: {} of {} written, {} dropped{}", rec->written, rec->delivered,
+                         rec->dropped, rec->error.empty() ? "" : "; recording stopped: " + rec->error);
         }
         if (g_signal != 0) spdlog::info("stopped by signal {}", g_signal.load());
         spdlog::info("session ended after {:.1f} s, {} frames", elapsed(), monitor.frames());

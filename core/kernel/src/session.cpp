@@ -51,8 +51,18 @@ TrackerOpenResult Session::openTracker() {
                 throw ConfigError(site_.file.string() + ": /frame_source",
                                   "tracker plugin '" + spec.plugin + "' needs a frame source; the site configures none");
             }
-            auto source = registry_.createFrameSource(site_.frame_source->plugin);
+            std::shared_ptr<FrameSource> source = registry_.createFrameSource(site_.frame_source->plugin);
             source->configure(site_.frame_source->config);
+            if (site_.frame_source->record_dir) {
+                try {
+                    recorder_ = std::make_shared<frame_io::RecordingFrameSource>(source, *site_.frame_source->record_dir);
+                } catch (const ConfigError& e) {
+                    throw ConfigError(site_.file.string() + ": /frame_source/record", e.what());
+                }
+                source = recorder_;
+                bus_.publish({"plugin", site_.frame_source->plugin, Severity::Info,
+                              "recording frame triplets to " + site_.frame_source->record_dir->string(), now()});
+            }
             tracker->attachFrameSource(std::move(source));
         }
         result.tracker = std::move(tracker);
@@ -97,6 +107,11 @@ std::vector<SinkOpenResult> Session::openSinks() {
         results.push_back(std::move(r));
     }
     return results;
+}
+
+std::optional<frame_io::RecordingStats> Session::recordingStats() const {
+    if (!recorder_) return std::nullopt;
+    return recorder_->stats();
 }
 
 }  // namespace trident::kernel

@@ -39,8 +39,12 @@ void readPlugins(const JsonReader& node, const fs::path& base, SiteConfig& site)
     site.policy.pinned_only = node.optionalBool("pinned_only", false);
 }
 
-DeviceSpec readDevice(const JsonReader& node, const fs::path& base) {
-    node.expectObject({"plugin", "params"});
+DeviceSpec readDevice(const JsonReader& node, const fs::path& base, bool recordable = false) {
+    if (recordable) {
+        node.expectObject({"plugin", "params", "record"});
+    } else {
+        node.expectObject({"plugin", "params"});
+    }
     DeviceSpec spec;
     spec.plugin = node.requiredString("plugin");
     spec.config.base_dir = base;
@@ -77,7 +81,13 @@ SiteConfig loadSiteConfig(const fs::path& file) {
                 t.failHere("duplicate tool name '" + site.tools.back().name + "'");
         }
     }
-    if (auto source = root.optionalChild("frame_source")) site.frame_source = readDevice(*source, base);
+    if (auto source = root.optionalChild("frame_source")) {
+        site.frame_source = readDevice(*source, base, true);
+        if (auto dir = source->optionalString("record")) {
+            if (dir->empty()) source->fail("record", "expected a folder for the recorded frame triplets");
+            site.frame_source->record_dir = resolve(base, *dir);
+        }
+    }
     for (auto* spec : {&site.tracker, &site.frame_source}) {
         if (*spec) (*spec)->config.tools = site.tools;
     }

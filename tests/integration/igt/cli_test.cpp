@@ -146,3 +146,52 @@ TEST(IgtCli, RegisterFindsEachTouchInAPointerRecording) {
     EXPECT_EQ(no_tip.code, 2);
     EXPECT_NE(no_tip.out.find("--tip"), std::string::npos) << no_tip.out;
 }
+
+TEST(IgtCli, RunRecordsTheRawFrameTripletsAndTrackReadsThemBack) {
+    trident::test::TempDir dir;
+    const json scene = {{"rate_hz", 30},
+                        {"seed", 4},
+                        {"motions",
+                         json::array({{{"tool", "handpiece"}, {"type", "pivot"}, {"pivot", {0.0, 20.0, 900.0}},
+                                       {"up", {0.0, 0.3, -1.0}}, {"cone_deg", 20}, {"period_s", 4}},
+                                      {{"tool", "reference"}, {"type", "static"}, {"position", {40.0, 80.0, 880.0}},
+                                       {"rotation_deg", {180, 0, 0}}}})}};
+    const auto calibration = kSource + "/resources/calibration/simulated_rig.json";
+    json site = {{"site", "record triplets"},
+                 {"tracker", {{"plugin", "trinocular_nir_tracker"}, {"params", {{"calibration", calibration}}}}},
+                 {"frame_source",
+                  {{"plugin", "simulated_tracker"}, {"params", {{"realtime", true}, {"scene", scene}}}, {"record", "frames"}}},
+                 {"tools", tools()},
+                 {"logging", {{"dir", (dir.path() / "logs").string()}}}};
+    const auto site_file = dir.write("site.json", site.dump(2));
+    const auto r = run("run " + site_file.string() + " --headless --duration 1.5");
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("frame triplets recorded:"), std::string::npos) << r.out;
+    int written = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir.path() / "frames")) {
+        if (e.path().string().ends_with("_middle.png")) ++written;
+    }
+    ASSERT_GT(written, 5) << r.out;
+
+    // The recording is an input of `trident track` like any folder of triplets.
+    const auto tracked = runStdout("track --calibration " + calibration + " --frames " + (dir.path() / "frames").string() +
+                                   " --tool " + kSource + "/resources/tools/handpiece_t.json --tool " + kSource +
+                                   "/resources/tools/reference_jaw.json --json");
+    ASSERT_EQ(tracked.code, 0) << tracked.out;
+    std::istringstream lines(tracked.out);
+    int frames = 0, both_ok = 0;
+    for (std::string line; std::getline(lines, line);) {
+        const auto j = json::parse(line);
+        ++frames;
+        int ok = 0;
+        for (const auto& t : j.at("tools")) ok += t.at("status") == "OK";
+        both_ok += ok == 2;
+    }
+    EXPECT_EQ(frames, written);
+    EXPECT_EQ(both_ok, frames);
+
+    // Recording again into the same folder would mix two sessions: refused, naming the field.
+    const auto again = run("run " + site_file.string() + " --headless --duration 1");
+    EXPECT_EQ(again.code, 2) << again.out;
+    EXPECT_NE(again.out.find("/frame_source/record"), std::string::npos) << again.out;
+}

@@ -2,9 +2,11 @@
 // A running site: its configuration, the plugins it loaded and the event bus. Shared by the
 // command-line shell and the clinical app.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "trident/frame_io/recording_source.hpp"
 #include "trident/kernel/events.hpp"
 #include "trident/kernel/plugin_registry.hpp"
 #include "trident/kernel/site_config.hpp"
@@ -42,11 +44,14 @@ public:
     // Creates, configures and starts each of the site's tracking sinks, in site order; a sink that
     // fails is reported on the bus and returned with its reason, the others still open.
     std::vector<SinkOpenResult> openSinks();
+    // What the frame source recorder has written, when the site's frame_source has "record".
+    std::optional<frame_io::RecordingStats> recordingStats() const;
 
 private:
     SiteConfig site_;
     PluginRegistry registry_;
     EventBus bus_;
+    std::shared_ptr<frame_io::RecordingFrameSource> recorder_;
 };
 
 }  // namespace trident::kernel

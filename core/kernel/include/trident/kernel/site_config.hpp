@@ -15,6 +15,8 @@ namespace trident::kernel {
 struct DeviceSpec {
     std::string plugin;
     PluginConfig config;  // params as JSON text, with where they came from
+    // frame_source only ("record"): every frame set delivered is also written here (BRIEF section 4 layout).
+    std::optional<std::filesystem::path> record_dir;
 };
 
 struct LogSettings {
