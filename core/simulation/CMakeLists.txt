@@ -1,4 +1,4 @@
-add_library(trident_simulation SHARED src/motion.cpp src/pose_simulator.cpp)
+add_library(trident_simulation SHARED src/motion.cpp src/pose_simulator.cpp src/remote.cpp)
 add_library(Trident::simulation ALIAS trident_simulation)
 target_include_directories(trident_simulation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(trident_simulation PUBLIC trident_sdk trident_config)

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <set>
 
 #include "trident/config/json_reader.hpp"
 
@@ -14,7 +15,8 @@ Eigen::Matrix3d readOrientation(const config::JsonReader& m) {
     return rotationFromEulerDeg(m.optionalVector3("rotation_deg").value_or(Eigen::Vector3d::Zero()));
 }
 
-std::shared_ptr<const Motion> readMotion(const config::JsonReader& m, const ToolDefinition& tool) {
+std::shared_ptr<const Motion> readMotion(const config::JsonReader& m, const ToolDefinition& tool,
+                                         const std::shared_ptr<RemoteChannel>& remote) {
     const std::string type = m.requiredString("type");
     const Eigen::Vector3d tip = tool.tip.value_or(Eigen::Vector3d::Zero());
     if (type == "static") {
@@ -40,6 +42,14 @@ std::shared_ptr<const Motion> readMotion(const config::JsonReader& m, const Tool
                          m.optionalNumber("depth_mm", 10.0, 0.1, 100.0),
                          m.optionalNumber("speed_mm_s", 2.0, 1e-3, 1000.0));
     }
+    if (type == "remote") {
+        m.expectObject({"tool", "type", "position", "rotation_deg"});
+        if (!remote) m.fail("type", "a remote motion needs the simulator's \"remote\" channel");
+        Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+        pose.linear() = readOrientation(m);
+        pose.translation() = m.requiredVector3("position");
+        return makeRemote(remote, tool.name, pose);
+    }
     if (type == "random") {
         m.expectObject({"tool", "type", "center", "extent_mm", "angle_deg", "speed_hz", "seed", "rotation_deg"});
         return makeRandomSmooth(m.requiredVector3("center"),
@@ -48,7 +58,7 @@ std::shared_ptr<const Motion> readMotion(const config::JsonReader& m, const Tool
                                 m.optionalNumber("speed_hz", 0.2, 1e-3, 100.0),
                                 static_cast<std::uint64_t>(m.optionalInteger("seed", 7, 0, INT64_MAX)));
     }
-    m.fail("type", "expected one of static, pivot, drill, random; got \"" + type + "\"");
+    m.fail("type", "expected one of static, pivot, drill, random, remote; got \"" + type + "\"");
 }
 
 // Small rotation about a random axis with a normally distributed angle.
@@ -64,7 +74,8 @@ Eigen::Matrix3d randomRotation(std::mt19937_64& rng, double sigma_rad) {
 PoseSimulatorSettings parsePoseSimulatorSettings(const PluginConfig& config, const std::vector<ToolDefinition>& tools) {
     const config::Json json = config::parseJson(config.params_json, config.where());
     const config::JsonReader root(json, config.source, config.pointer);
-    root.expectObject({"mode", "rate_hz", "realtime", "seed", "noise", "dropout_probability", "cameras", "motions"});
+    root.expectObject({"mode", "rate_hz", "realtime", "seed", "noise", "dropout_probability", "cameras", "motions",
+                     "remote"});
     if (auto mode = root.optionalString("mode"); mode && *mode != "pose") {
         root.fail("mode", "expected \"pose\" (this build simulates at pose level), got \"" + *mode + "\"");
     }
@@ -82,6 +93,10 @@ PoseSimulatorSettings parsePoseSimulatorSettings(const PluginConfig& config, con
         s.cameras.clear();
         for (const auto& c : root.array("cameras")) s.cameras.push_back(c.asString());
     }
+    if (auto remote = root.optionalString("remote")) {
+        if (remote->empty()) root.fail("remote", "expected a channel name");
+        s.remote = remoteChannel(*remote);
+    }
     for (const auto& m : root.array("motions")) {
         const std::string name = m.requiredString("tool");
         const ToolDefinition* tool = nullptr;
@@ -92,7 +107,7 @@ PoseSimulatorSettings parsePoseSimulatorSettings(const PluginConfig& config, con
         for (const auto& existing : s.scripts) {
             if (existing.tool == name) m.fail("tool", "a second motion for tool '" + name + "'");
         }
-        s.scripts.push_back({name, readMotion(m, *tool)});
+        s.scripts.push_back({name, readMotion(m, *tool, s.remote)});
     }
     for (const auto& t : tools) {
         bool scripted = false;
@@ -122,7 +137,13 @@ TrackingFrame PoseSimulator::frame(std::uint64_t index) const {
     std::uniform_real_distribution<double> u(0.0, 1.0);
     TrackingFrame f;
     f.timestamp.frame_index = index;
-    for (const auto& c : settings_.cameras) f.cameras[c] = CameraStatus::OK;
+    const std::set<std::string> blocked = settings_.remote ? settings_.remote->blocked() : std::set<std::string>{};
+    std::vector<std::string> seeing;
+    for (const auto& c : settings_.cameras) {
+        const bool off = blocked.count(c) > 0;
+        f.cameras[c] = off ? CameraStatus::BLOCKED : CameraStatus::OK;
+        if (!off) seeing.push_back(c);
+    }
     const double t = static_cast<double>(index) / settings_.rate_hz;
     for (const auto& sc : settings_.scripts) {
         ToolPose tp;
@@ -135,9 +156,14 @@ TrackingFrame PoseSimulator::frame(std::uint64_t index) const {
         Eigen::Isometry3d pose = sc.motion->poseAt(t);
         pose.linear() = randomRotation(rng, settings_.noise.rotation_deg * std::numbers::pi / 180.0) * pose.linear();
         pose.translation() += settings_.noise.position_mm * Eigen::Vector3d(n(rng), n(rng), n(rng));
-        tp.status = ToolStatus::OK;
+        if (seeing.size() < 2) {
+            tp.status = ToolStatus::MISSING;
+            f.tools.push_back(tp);
+            continue;
+        }
+        tp.status = seeing.size() < settings_.cameras.size() ? ToolStatus::DEGRADED : ToolStatus::OK;
         tp.pose = RigidTransform(sc.tool, frames::kTracker, pose);
-        tp.cameras_used = settings_.cameras;
+        tp.cameras_used = seeing;
         f.tools.push_back(tp);
     }
     return f;

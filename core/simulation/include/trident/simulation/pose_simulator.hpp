@@ -10,6 +10,7 @@
 #include "trident/sdk/tool.hpp"
 #include "trident/sdk/tracker.hpp"
 #include "trident/simulation/motion.hpp"
+#include "trident/simulation/remote.hpp"
 
 namespace trident::simulation {
 
@@ -31,6 +32,10 @@ struct PoseSimulatorSettings {
     double dropout_probability = 0.0;  // per tool and frame: reported MISSING
     std::vector<std::string> cameras = {"left", "middle", "right"};
     std::vector<ToolScript> scripts;
+    // "remote": the channel a QA console steers tools and blocks cameras through (remote.hpp); null: none.
+    // A blocked camera is reported BLOCKED and left out of every pose's cameras_used; a pose seen by
+    // fewer than two cameras is MISSING, else DEGRADED.
+    std::shared_ptr<RemoteChannel> remote;
 };
 
 // Reads the simulator's parameters (see docs/plugin-guide.md); errors name the JSON path.

@@ -1,0 +1,135 @@
+#pragma once
+// The case of the clinical app, free of Qt: what each workflow step produced, computed with the core
+// libraries (DICOM loading, bead localisation, planning checks, pivot calibration, paired-point
+// registration, deviation), and saved through CaseWorkflow so that a case can be closed and reopened.
+// Each complete*() saves its step (and the workflow invalidates the steps that depend on it).
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "trident/deviation/deviation.hpp"
+#include "trident/dicom/series.hpp"
+#include "trident/instrument_calibration/pivot.hpp"
+#include "trident/navigation/navigator.hpp"
+#include "trident/navigation/workflow.hpp"
+#include "trident/phantom/phantom.hpp"
+#include "trident/planning/anatomy.hpp"
+#include "trident/planning/implant_library.hpp"
+#include "trident/registration/paired.hpp"
+#include "trident/sdk/instrument.hpp"
+#include "trident/sdk/planner.hpp"
+#include "trident/sdk/volume.hpp"
+
+namespace trident::gui {
+
+struct ImageState {
+    std::filesystem::path dicom_dir;
+    dicom::SeriesInfo series;
+    std::shared_ptr<const Volume> volume;
+    std::vector<std::string> warnings;             // the loader's and the fiducial search's
+    std::vector<Eigen::Vector3d> fiducials_mm;     // layout order, image frame
+    std::size_t beads_found = 0;
+    std::optional<phantom::PhantomTruth> truth;    // truth.json beside the DICOM folder (phantoms)
+    planning::Anatomy anatomy;                     // traced anatomy (from the truth for phantoms)
+};
+
+struct PivotOutcome {
+    instrument_calibration::PivotResult result;
+    InstrumentModel instrument;
+};
+
+// Live progress of a pivot recording: rotation coverage against what the calibration needs.
+struct PivotProgress {
+    std::size_t samples = 0, samples_needed = 0;
+    double spread_deg = 0.0, spread_needed_deg = 0.0;     // largest angle from the mean rotation
+    double second_axis_deg = 0.0;                        // second principal spread (warning when small)
+    double fraction = 0.0;                               // 0..1, min of samples and spread progress
+    bool ready = false;
+};
+
+struct RegistrationState {
+    std::vector<std::optional<Eigen::Vector3d>> touched_mm;  // per fiducial: tip in the reference frame
+    std::optional<registration::PairedResult> result;        // with >= 3 touched fiducials
+    std::vector<double> fre_mm;                              // per fiducial (NaN: not touched)
+    double predicted_tre_mm = 0.0;                           // at the planned apex (entry when no plan)
+};
+
+struct VerifyState {
+    std::size_t points = 0;
+    Eigen::Vector3d actual_entry_mm = Eigen::Vector3d::Zero(), actual_apex_mm = Eigen::Vector3d::Zero();
+    deviation::Deviation deviation;
+    double line_rms_mm = 0.0;
+};
+
+class CaseModel {
+public:
+    explicit CaseModel(const std::filesystem::path& folder);
+
+    navigation::CaseWorkflow& workflow() { return workflow_; }
+    const navigation::CaseWorkflow& workflow() const { return workflow_; }
+    const std::filesystem::path& folder() const { return workflow_.folder(); }
+    // Restores the done steps from their saved results (volume reloaded, plan, instrument, registration);
+    // returns what could not be restored (the step is then shown as not done).
+    std::vector<std::string> restore();
+
+    // Step 1: load image. Throws ConfigError with a message for the user on a bad folder.
+    static dicom::FolderScan scanFolder(const std::filesystem::path& dir);
+    void loadImage(const std::filesystem::path& dicom_dir, const std::string& series_uid = "");
+    void completeLoadImage();
+    const std::optional<ImageState>& image() const { return image_; }
+
+    // Step 2: plan.
+    const std::vector<planning::ImplantLibraryEntry>& library() const { return library_; }
+    // Makes and checks the plan (throws ConfigError for entry/apex outside the volume and the like).
+    const ImplantPlan& setPlan(const std::string& implant_id, const Eigen::Vector3d& entry, const Eigen::Vector3d& apex);
+    // A plan at the phantom's 46 site along its ideal axis (phantom cases only; nullopt otherwise).
+    std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> suggestedPlan(const std::string& implant_id) const;
+    void completePlan();
+    const std::optional<ImplantPlan>& plan() const { return plan_; }
+
+    // Step 3: calibrate the instrument (pivot: tip; axis from the tool definition, or an instrument file).
+    static PivotProgress pivotProgress(const std::vector<Eigen::Isometry3d>& poses);
+    PivotOutcome calibratePivot(const std::vector<Eigen::Isometry3d>& poses, const ToolDefinition& tool);
+    void loadInstrument(const std::filesystem::path& file);
+    void completeCalibration();
+    const std::optional<InstrumentModel>& instrument() const { return instrument_; }
+    const std::optional<instrument_calibration::PivotResult>& pivot() const { return pivot_; }
+
+    // Step 4: register. `instrument_in_reference` are recorded instrument -> reference poses; their tip
+    // (mean) is the touched point of fiducial k. Redoing a point replaces it.
+    void touchFiducial(std::size_t k, const std::vector<Eigen::Isometry3d>& instrument_in_reference);
+    void forgetFiducial(std::size_t k);
+    void completeRegistration();
+    const RegistrationState& registration() const { return registration_; }
+    std::optional<RigidTransform> referenceToImage() const;
+
+    // Step 5: navigate.
+    std::unique_ptr<navigation::Navigator> makeNavigator(const std::string& instrument_tool,
+                                                         const std::string& reference_tool,
+                                                         kernel::EventBus* events) const;
+    void completeNavigation(const std::vector<Eigen::Vector3d>& drilled_path_mm);
+    const std::vector<Eigen::Vector3d>& drilledPath() const { return drilled_path_; }
+
+    // Step 6: verify (the drilled path fitted and compared with the plan).
+    const VerifyState& verify();
+    void completeVerify();
+    const std::optional<VerifyState>& verification() const { return verify_; }
+
+private:
+    void recomputeRegistration();
+
+    navigation::CaseWorkflow workflow_;
+    std::vector<planning::ImplantLibraryEntry> library_;
+    std::optional<ImageState> image_;
+    std::optional<ImplantPlan> plan_;
+    std::optional<InstrumentModel> instrument_;
+    std::optional<instrument_calibration::PivotResult> pivot_;
+    RegistrationState registration_;
+    std::vector<Eigen::Vector3d> drilled_path_;
+    std::optional<VerifyState> verify_;
+};
+
+}  // namespace trident::gui

@@ -1,0 +1,358 @@
+#include "trident/gui/case_model.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "trident/instrument_calibration/instrument_file.hpp"
+#include "trident/instrument_calibration/result_json.hpp"
+#include "trident/instrument_calibration/rotation_spread.hpp"
+#include "trident/kernel/paths.hpp"
+#include "trident/planning/plan.hpp"
+#include "trident/planning/plan_file.hpp"
+#include "trident/registration/beads.hpp"
+#include "trident/registration/layout.hpp"
+#include "trident/sdk/errors.hpp"
+
+namespace trident::gui {
+
+namespace {
+
+namespace ic = instrument_calibration;
+using navigation::Step;
+
+config::Json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d vecOf(const config::Json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+
+config::Json matrixJson(const Eigen::Matrix4d& m) {
+    config::Json a = config::Json::array();
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) a.push_back(m(r, c));
+    return a;
+}
+
+Eigen::Matrix4d matrixOf(const config::Json& j) {
+    Eigen::Matrix4d m;
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) m(r, c) = j.at(static_cast<std::size_t>(r * 4 + c)).get<double>();
+    return m;
+}
+
+ic::PivotOptions pivotOptions() {
+    ic::PivotOptions o;
+    o.method = ic::PivotMethod::ROBUST;
+    o.min_rotation_spread_deg = 15.0;
+    o.min_samples = 60;
+    return o;
+}
+
+}  // namespace
+
+CaseModel::CaseModel(const std::filesystem::path& folder)
+    : workflow_(navigation::CaseWorkflow::open(folder)),
+      library_(planning::loadImplantLibrary(planning::defaultImplantLibraryPath())) {}
+
+dicom::FolderScan CaseModel::scanFolder(const std::filesystem::path& dir) {
+    std::error_code ec;
+    if (!std::filesystem::exists(dir, ec)) throw ConfigError(dir.string(), "no such file or folder");
+    auto scan = dicom::scan(dir);
+    if (scan.series.empty()) {
+        throw ConfigError(dir.string(), "no DICOM image series found (" + std::to_string(scan.skipped.size()) +
+                                            " files skipped as not DICOM images)");
+    }
+    return scan;
+}
+
+void CaseModel::loadImage(const std::filesystem::path& dicom_dir, const std::string& series_uid) {
+    ImageState s;
+    s.dicom_dir = dicom_dir;
+    const auto scan = scanFolder(dicom_dir);
+    const dicom::SeriesInfo* chosen = &scan.series.front();
+    for (const auto& info : scan.series) {
+        if (info.series_uid == series_uid) chosen = &info;
+    }
+    if (!chosen->refusal.empty()) throw ConfigError(dicom_dir.string(), "series refused: " + chosen->refusal);
+    s.series = *chosen;
+    auto volume = std::make_shared<Volume>(dicom::loadSeries(dicom_dir, chosen->series_uid));
+    s.warnings = volume->warnings;
+    for (const auto& f : scan.skipped) s.warnings.push_back("skipped " + f.file.filename().string() + ": " + f.reason);
+    // Fiducial beads of the U-type tube, ordered by the layout.
+    const auto layout = registration::loadFiducialLayout(kernel::resourceDir() / "fiducials" / "u_tube.json");
+    registration::BeadDetectionOptions bo;
+    bo.bead_diameter_mm = layout.bead_diameter_mm;
+    const auto detected = registration::detectBeads(*volume, bo);
+    s.beads_found = detected.beads.size();
+    if (detected.beads.size() >= 3) {
+        try {
+            const auto ordered = registration::orderBeads(detected.beads, layout);
+            s.fiducials_mm = ordered.centers_mm;
+            for (const auto& w : ordered.warnings) s.warnings.push_back("fiducials: " + w);
+        } catch (const std::exception& e) {
+            s.warnings.push_back(std::string("fiducials: ") + e.what());
+        }
+    } else {
+        s.warnings.push_back("fiducials: found " + std::to_string(detected.beads.size()) +
+                             " beads in the volume; registration needs at least 3");
+    }
+    // A phantom's ground truth beside its DICOM folder gives the traced anatomy (nerve canal, teeth).
+    const auto truth_file = dicom_dir.parent_path() / "truth.json";
+    if (std::filesystem::exists(truth_file)) {
+        try {
+            s.truth = phantom::readTruthFile(truth_file);
+            s.anatomy.nerve_canal_mm = s.truth->canal_path_mm;
+            s.anatomy.nerve_canal_radius_mm = s.truth->canal_radius_mm;
+            for (const auto& t : s.truth->teeth) s.anatomy.teeth.push_back({t.fdi, t.crown_mm, t.apex_mm, t.radius_mm});
+        } catch (const std::exception& e) {
+            s.warnings.push_back(std::string("truth.json ignored: ") + e.what());
+        }
+    }
+    s.volume = std::move(volume);
+    image_ = std::move(s);
+    registration_ = {};
+    registration_.touched_mm.resize(image_->fiducials_mm.size());
+    registration_.fre_mm.assign(image_->fiducials_mm.size(), std::numeric_limits<double>::quiet_NaN());
+    plan_.reset();
+    verify_.reset();
+}
+
+void CaseModel::completeLoadImage() {
+    if (!image_) throw navigation::WorkflowRefused("load_image", "no image loaded");
+    config::Json fid = config::Json::array();
+    for (const auto& f : image_->fiducials_mm) fid.push_back(vec(f));
+    workflow_.complete(Step::LOAD_IMAGE, {{"dicom_dir", std::filesystem::absolute(image_->dicom_dir).string()},
+                                          {"series_uid", image_->series.series_uid},
+                                          {"dims", {image_->series.dims.x(), image_->series.dims.y(), image_->series.dims.z()}},
+                                          {"warnings", image_->warnings},
+                                          {"fiducials_mm", fid}});
+}
+
+const ImplantPlan& CaseModel::setPlan(const std::string& implant_id, const Eigen::Vector3d& entry,
+                                      const Eigen::Vector3d& apex) {
+    if (!image_) throw navigation::WorkflowRefused("plan", "load the CBCT first");
+    const auto& implant = planning::findImplant(library_, implant_id);
+    auto plan = planning::makePlan(*image_->volume, implant, entry, apex);
+    plan_ = planning::checkPlan(*image_->volume, plan, image_->anatomy);
+    return *plan_;
+}
+
+std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> CaseModel::suggestedPlan(const std::string& implant_id) const {
+    if (!image_ || !image_->truth) return std::nullopt;
+    const auto& implant = planning::findImplant(library_, implant_id);
+    const Eigen::Vector3d entry = image_->truth->site46_crest_mm;
+    return std::make_pair(entry, Eigen::Vector3d(entry + implant.spec.length_mm * image_->truth->site46_axis));
+}
+
+void CaseModel::completePlan() {
+    if (!plan_) throw navigation::WorkflowRefused("plan", "no plan made");
+    workflow_.complete(Step::PLAN, planning::planToJson(*plan_));
+}
+
+PivotProgress CaseModel::pivotProgress(const std::vector<Eigen::Isometry3d>& poses) {
+    const auto o = pivotOptions();
+    PivotProgress p;
+    p.samples = poses.size();
+    p.samples_needed = std::max(o.min_samples, ic::minimumSamples(o.method));
+    p.spread_needed_deg = o.min_rotation_spread_deg;
+    if (poses.size() >= 2) {
+        std::vector<Eigen::Matrix3d> r;
+        r.reserve(poses.size());
+        for (const auto& m : poses) r.push_back(m.linear());
+        const auto spread = ic::measureRotationSpread(r);
+        p.spread_deg = spread.max_deg;
+        p.second_axis_deg = spread.principal_deg.y();
+    }
+    const double fs = std::min(1.0, static_cast<double>(p.samples) / static_cast<double>(p.samples_needed));
+    const double fr = std::min(1.0, p.spread_deg / p.spread_needed_deg);
+    p.fraction = std::min(fs, fr);
+    p.ready = fs >= 1.0 && fr >= 1.0;
+    return p;
+}
+
+PivotOutcome CaseModel::calibratePivot(const std::vector<Eigen::Isometry3d>& poses, const ToolDefinition& tool) {
+    PivotOutcome out;
+    out.result = ic::calibratePivot(poses, pivotOptions());
+    out.instrument.name = tool.name + "-pivot";
+    out.instrument.tool = tool.name;
+    out.instrument.tip_mm = out.result.tip_offset_mm;
+    // The axis comes from the tool definition (or an instrument file from `trident calibrate axis`); else
+    // the direction from the tool origin to the calibrated tip.
+    out.instrument.axis = tool.axis ? tool.axis->normalized() : Eigen::Vector3d(out.result.tip_offset_mm.normalized());
+    out.instrument.drill_model_to_tool = RigidTransform(frames::kDrillModel, tool.name);
+    instrument_ = out.instrument;
+    pivot_ = out.result;
+    return out;
+}
+
+void CaseModel::loadInstrument(const std::filesystem::path& file) {
+    instrument_ = ic::loadInstrumentFile(file);
+    pivot_.reset();
+}
+
+void CaseModel::completeCalibration() {
+    if (!instrument_) throw navigation::WorkflowRefused("calibrate_instrument", "no instrument calibrated");
+    config::Json j = {{"instrument", ic::toJson(*instrument_)}};
+    if (pivot_) j["pivot"] = ic::toJson(*pivot_);
+    workflow_.complete(Step::CALIBRATE_INSTRUMENT, j);
+}
+
+void CaseModel::touchFiducial(std::size_t k, const std::vector<Eigen::Isometry3d>& instrument_in_reference) {
+    if (!image_ || k >= image_->fiducials_mm.size()) throw ConfigError("register", "no fiducial " + std::to_string(k + 1));
+    if (!instrument_) throw navigation::WorkflowRefused("register", "calibrate the instrument first");
+    if (instrument_in_reference.empty()) {
+        throw ConfigError("register", "no frame with both the instrument and the reference visible");
+    }
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (const auto& m : instrument_in_reference) sum += m * instrument_->tip_mm;
+    registration_.touched_mm[k] = sum / static_cast<double>(instrument_in_reference.size());
+    recomputeRegistration();
+}
+
+void CaseModel::forgetFiducial(std::size_t k) {
+    if (k < registration_.touched_mm.size()) registration_.touched_mm[k].reset();
+    recomputeRegistration();
+}
+
+void CaseModel::recomputeRegistration() {
+    registration_.result.reset();
+    registration_.fre_mm.assign(registration_.touched_mm.size(), std::numeric_limits<double>::quiet_NaN());
+    registration_.predicted_tre_mm = 0.0;
+    std::vector<Eigen::Vector3d> fixed, moving;
+    std::vector<std::size_t> index;
+    for (std::size_t k = 0; k < registration_.touched_mm.size(); ++k) {
+        if (!registration_.touched_mm[k]) continue;
+        fixed.push_back(image_->fiducials_mm[k]);
+        moving.push_back(*registration_.touched_mm[k]);
+        index.push_back(k);
+    }
+    if (fixed.size() < 3) return;
+    std::vector<Eigen::Vector3d> targets;
+    if (plan_) {
+        targets = {plan_->entry_mm, plan_->apex_mm};
+    } else if (image_->truth) {
+        targets = {image_->truth->site46_crest_mm};
+    }
+    try {
+        auto r = registration::registerPoints(fixed, moving, targets, {}, frames::kImage, frames::kReference);
+        for (std::size_t i = 0; i < index.size() && i < r.fre_mm.size(); ++i) registration_.fre_mm[index[i]] = r.fre_mm[i];
+        if (!r.predicted_tre_mm.empty()) registration_.predicted_tre_mm = r.predicted_tre_mm.back();
+        registration_.result = std::move(r);
+    } catch (const std::exception&) {
+        // Degenerate point sets (collinear): no registration until more points are touched.
+    }
+}
+
+std::optional<RigidTransform> CaseModel::referenceToImage() const {
+    if (!registration_.result) return std::nullopt;
+    return registration_.result->moving_to_fixed;
+}
+
+void CaseModel::completeRegistration() {
+    if (!registration_.result) throw navigation::WorkflowRefused("register", "touch at least 3 fiducials");
+    const auto& r = *registration_.result;
+    config::Json touched = config::Json::array();
+    for (const auto& t : registration_.touched_mm) touched.push_back(t ? vec(*t) : config::Json());
+    config::Json fre = config::Json::array();
+    for (double f : registration_.fre_mm) fre.push_back(std::isnan(f) ? config::Json() : config::Json(f));
+    workflow_.complete(Step::REGISTER, {{"reference_to_image", matrixJson(r.moving_to_fixed.matrix().matrix())},
+                                        {"touched_mm", touched},
+                                        {"fre_mm", fre},
+                                        {"fre_rms_mm", r.fre_rms_mm},
+                                        {"predicted_tre_mm", registration_.predicted_tre_mm},
+                                        {"warnings", r.warnings}});
+}
+
+std::unique_ptr<navigation::Navigator> CaseModel::makeNavigator(const std::string& instrument_tool,
+                                                                const std::string& reference_tool,
+                                                                kernel::EventBus* events) const {
+    if (!plan_ || !instrument_ || !registration_.result) return nullptr;
+    navigation::NavigatorOptions o;
+    o.instrument_tool = instrument_tool;
+    o.reference_tool = reference_tool;
+    if (image_) {
+        o.nerve_canal_mm = image_->anatomy.nerve_canal_mm;
+        o.nerve_canal_radius_mm = image_->anatomy.nerve_canal_radius_mm;
+    }
+    o.implant_radius_mm = plan_->implant.diameter_mm / 2.0;
+    return std::make_unique<navigation::Navigator>(*instrument_, registration_.result->moving_to_fixed,
+                                                   navigation::PlannedAxis{plan_->entry_mm, plan_->apex_mm}, o, events);
+}
+
+void CaseModel::completeNavigation(const std::vector<Eigen::Vector3d>& drilled_path_mm) {
+    drilled_path_ = drilled_path_mm;
+    config::Json pts = config::Json::array();
+    for (const auto& p : drilled_path_) pts.push_back(vec(p));
+    workflow_.complete(Step::NAVIGATE, {{"drilled_path_mm", pts}, {"points", drilled_path_.size()}});
+    verify_.reset();
+}
+
+const VerifyState& CaseModel::verify() {
+    if (!plan_) throw navigation::WorkflowRefused("verify", "no plan");
+    if (drilled_path_.size() < 2) {
+        throw ConfigError("verify", "the drilled path has " + std::to_string(drilled_path_.size()) +
+                                        " points; drill under navigation first");
+    }
+    VerifyState v;
+    v.points = drilled_path_.size();
+    const auto line = deviation::fitLine(drilled_path_);
+    v.line_rms_mm = line.rms_mm;
+    const auto [entry, apex] = deviation::boreholeEndpoints(drilled_path_, plan_->entry_mm, plan_->apex_mm);
+    v.actual_entry_mm = entry;
+    v.actual_apex_mm = apex;
+    v.deviation = deviation::computeDeviation(plan_->entry_mm, plan_->apex_mm, entry, apex);
+    verify_ = v;
+    return *verify_;
+}
+
+void CaseModel::completeVerify() {
+    if (!verify_) verify();
+    const auto& d = verify_->deviation;
+    workflow_.complete(Step::VERIFY, {{"points", verify_->points},
+                                      {"actual_entry_mm", vec(verify_->actual_entry_mm)},
+                                      {"actual_apex_mm", vec(verify_->actual_apex_mm)},
+                                      {"line_rms_mm", verify_->line_rms_mm},
+                                      {"entry_mm", d.entry_mm},
+                                      {"exit_mm", d.exit_mm},
+                                      {"angle_deg", d.angle_deg},
+                                      {"depth_mm", d.depth_mm},
+                                      {"lateral_entry_mm", d.lateral_entry_mm},
+                                      {"lateral_exit_mm", d.lateral_exit_mm}});
+}
+
+std::vector<std::string> CaseModel::restore() {
+    std::vector<std::string> problems;
+    const auto attempt = [&](Step s, auto&& fn) {
+        if (!workflow_.done(s)) return;
+        try {
+            fn(workflow_.result(s));
+        } catch (const std::exception& e) {
+            problems.push_back(std::string(navigation::toString(s)) + ": " + e.what());
+        }
+    };
+    attempt(Step::LOAD_IMAGE, [&](const config::Json& j) {
+        loadImage(j.at("dicom_dir").get<std::string>(), j.value("series_uid", ""));
+    });
+    attempt(Step::PLAN, [&](const config::Json& j) {
+        const auto p = planning::planFromJson(j, (folder() / "plan.json").string());
+        setPlan(p.implant.id, p.entry_mm, p.apex_mm);
+    });
+    attempt(Step::CALIBRATE_INSTRUMENT, [&](const config::Json& j) {
+        const config::JsonReader r(j.at("instrument"), (folder() / "calibrate_instrument.json").string(), "/instrument");
+        instrument_ = ic::readInstrumentModel(r);
+    });
+    attempt(Step::REGISTER, [&](const config::Json& j) {
+        const auto& touched = j.at("touched_mm");
+        for (std::size_t k = 0; k < touched.size() && k < registration_.touched_mm.size(); ++k) {
+            if (!touched[k].is_null()) registration_.touched_mm[k] = vecOf(touched[k]);
+        }
+        recomputeRegistration();
+        if (!registration_.result) throw ConfigError("register.json", "fewer than 3 touched fiducials");
+        (void)matrixOf(j.at("reference_to_image"));
+    });
+    attempt(Step::NAVIGATE, [&](const config::Json& j) {
+        drilled_path_.clear();
+        for (const auto& p : j.at("drilled_path_mm")) drilled_path_.push_back(vecOf(p));
+    });
+    attempt(Step::VERIFY, [&](const config::Json&) { verify(); });
+    return problems;
+}
+
+}  // namespace trident::gui

@@ -1,0 +1,4 @@
+// trident-gui: the clinical application.
+#include "app.hpp"
+
+int main(int argc, char** argv) { return trident::gui::runApp(argc, argv); }

@@ -1,0 +1,1020 @@
+#include "main_window.hpp"
+
+#include <QApplication>
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QEventLoop>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QGridLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QLabel>
+#include <QLineEdit>
+#include <QListWidget>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QRadioButton>
+#include <QSplitter>
+#include <QStackedWidget>
+#include <QTableWidget>
+#include <QTimer>
+#include <QToolBar>
+#include <QTreeWidget>
+#include <QVBoxLayout>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "trident/phantom/phantom.hpp"
+#include "trident/planning/plan.hpp"
+
+namespace trident::gui {
+
+using navigation::Step;
+
+namespace {
+
+QString fmt(double v, int prec = 2) { return QString::number(v, 'f', prec); }
+QString fmt(const Eigen::Vector3d& v) { return QString("(%1, %2, %3)").arg(fmt(v.x(), 1), fmt(v.y(), 1), fmt(v.z(), 1)); }
+
+QString stepTitle(Step s) {
+    switch (s) {
+        case Step::LOAD_IMAGE: return "1. Load CBCT";
+        case Step::PLAN: return "2. Plan implant";
+        case Step::CALIBRATE_INSTRUMENT: return "3. Calibrate instrument";
+        case Step::REGISTER: return "4. Register patient";
+        case Step::NAVIGATE: return "5. Navigate";
+        case Step::VERIFY: return "6. Verify";
+    }
+    return "?";
+}
+
+QPushButton* button(const QString& text, const char* name, QWidget* parent) {
+    auto* b = new QPushButton(text, parent);
+    b->setObjectName(name);
+    return b;
+}
+
+QDoubleSpinBox* coordinate(const char* name, QWidget* parent) {
+    auto* s = new QDoubleSpinBox(parent);
+    s->setObjectName(name);
+    s->setRange(-500, 500);
+    s->setDecimals(2);
+    s->setSingleStep(0.5);
+    return s;
+}
+
+}  // namespace
+
+struct MainWindow::Pages {
+    // Load image
+    QLineEdit* dicom_path = nullptr;
+    QTreeWidget* series = nullptr;
+    QListWidget* warnings = nullptr;
+    QLabel* image_summary = nullptr;
+    // Plan
+    QComboBox* implant = nullptr;
+    std::array<QDoubleSpinBox*, 3> entry{}, apex{};
+    QRadioButton* click_entry = nullptr;
+    QRadioButton* click_apex = nullptr;
+    QListWidget* findings = nullptr;
+    // Calibrate
+    QProgressBar* pivot_progress = nullptr;
+    QLabel* pivot_label = nullptr;
+    QLabel* calibration = nullptr;
+    QPushButton* pivot_start = nullptr;
+    QPushButton* pivot_stop = nullptr;
+    // Register
+    QTableWidget* fiducials = nullptr;
+    QLabel* registration = nullptr;
+    // Navigate
+    QLabel* path = nullptr;
+    QPushButton* nav_start = nullptr;
+    // Verify
+    QTableWidget* report = nullptr;
+    // QA
+    QGroupBox* qa = nullptr;
+    QDoubleSpinBox* qa_lateral = nullptr;
+    QDoubleSpinBox* qa_angle = nullptr;
+};
+
+MainWindow::MainWindow(std::unique_ptr<TrackingService> tracking, const std::filesystem::path& case_dir, QWidget* parent)
+    : QMainWindow(parent), tracking_(std::move(tracking)), pages_(std::make_unique<Pages>()) {
+    clock_.start();
+    setWindowTitle(QString("Trident — %1").arg(QString::fromStdString(tracking_->site().name)));
+    std::string why;
+    qa_ = QaDriver::forSite(tracking_->site(), tracking_->instrumentTool(), tracking_->referenceTool(), &why);
+    buildUi();
+    try {
+        case_ = std::make_unique<CaseModel>(case_dir);
+        const auto problems = case_->restore();
+        for (const auto& p : problems) say(QString::fromStdString("could not restore " + p), true);
+        if (case_->image()) onImageLoaded();
+        if (case_->plan()) onPlanChanged();
+        if (case_->instrument()) onInstrumentChanged();
+        if (case_->registration().result) onRegistrationChanged();
+        if (problems.empty() && case_->workflow().next()) {
+            say(QString("Case %1").arg(QString::fromStdString(case_dir.string())));
+        }
+    } catch (const std::exception& e) {
+        say(QString("Cannot open the case folder: %1").arg(e.what()), true);
+    }
+    if (!tracking_->start()) say(QString::fromStdString("Tracker not started: " + tracking_->lastError()), true);
+    if (qa_) qa_->rest();
+    refreshSteps();
+    if (case_ && case_->workflow().next()) showStep(*case_->workflow().next());
+    auto* timer = new QTimer(this);
+    timer->setTimerType(Qt::PreciseTimer);
+    connect(timer, &QTimer::timeout, this, [this] { refresh(); });
+    timer->start(15);
+}
+
+MainWindow::~MainWindow() { tracking_->stop(); }
+
+void MainWindow::say(const QString& text, bool error) {
+    last_message_ = text;
+    if (!message_) return;
+    message_->setText(text);
+    message_->setStyleSheet(error ? "color: white; background: #a02020; padding: 4px;" : "color: #c0e0ff; padding: 4px;");
+}
+
+void MainWindow::buildUi() {
+    auto* toolbar = addToolBar("Tracker");
+    toolbar->setObjectName("toolbar");
+    toolbar->addAction("Reconnect tracker", this, [this] {
+        if (tracking_->start()) {
+            say("Tracker reconnected");
+        } else {
+            say(QString::fromStdString("Tracker not started: " + tracking_->lastError()), true);
+        }
+    });
+    toolbar->addAction("Reset 3D view", this, [this] { view3d_->resetCamera(); });
+
+    auto* split = new QSplitter(this);
+    setCentralWidget(split);
+
+    // Workflow panel.
+    auto* left = new QWidget(split);
+    left->setObjectName("workflowPanel");
+    auto* lv = new QVBoxLayout(left);
+    message_ = new QLabel(left);
+    message_->setObjectName("messageLabel");
+    message_->setWordWrap(true);
+    lv->addWidget(message_);
+    step_list_ = new QListWidget(left);
+    step_list_->setObjectName("stepList");
+    step_list_->setMinimumHeight(126);
+    step_list_->setMaximumHeight(130);
+    for (Step s : navigation::kAllSteps) step_list_->addItem(stepTitle(s));
+    lv->addWidget(step_list_);
+    pages_stack_ = new QStackedWidget(left);
+    lv->addWidget(pages_stack_, 1);
+    connect(step_list_, &QListWidget::currentRowChanged, this, [this](int row) {
+        if (row >= 0) showStep(navigation::kAllSteps[row]);
+    });
+    auto& P = *pages_;
+
+    // 1. Load image.
+    {
+        auto* page = new QWidget;
+        auto* v = new QVBoxLayout(page);
+        auto* row = new QHBoxLayout;
+        P.dicom_path = new QLineEdit(page);
+        P.dicom_path->setObjectName("dicomPath");
+        P.dicom_path->setPlaceholderText("DICOM folder");
+        row->addWidget(P.dicom_path, 1);
+        auto* browse = button("Browse…", "browseButton", page);
+        row->addWidget(browse);
+        v->addLayout(row);
+        auto* scan = button("Scan folder", "scanButton", page);
+        v->addWidget(scan);
+        P.series = new QTreeWidget(page);
+        P.series->setObjectName("seriesList");
+        P.series->setHeaderLabels({"Series", "Slices", "Size", "Voxel mm", "Status"});
+        P.series->setRootIsDecorated(false);
+        P.series->setMaximumHeight(110);
+        v->addWidget(P.series);
+        auto* load = button("Load series", "loadButton", page);
+        v->addWidget(load);
+        P.image_summary = new QLabel(page);
+        P.image_summary->setObjectName("imageSummary");
+        P.image_summary->setWordWrap(true);
+        v->addWidget(P.image_summary);
+        v->addWidget(new QLabel("Loader warnings:", page));
+        P.warnings = new QListWidget(page);
+        P.warnings->setObjectName("imageWarnings");
+        v->addWidget(P.warnings, 1);
+        auto* accept = button("Accept image", "acceptImageButton", page);
+        v->addWidget(accept);
+        pages_stack_->addWidget(page);
+        connect(browse, &QPushButton::clicked, this, [this] {
+            const QString dir = QFileDialog::getExistingDirectory(this, "DICOM folder", pages_->dicom_path->text());
+            if (!dir.isEmpty()) pages_->dicom_path->setText(dir);
+        });
+        connect(scan, &QPushButton::clicked, this, [this] {
+            auto& Q = *pages_;
+            Q.series->clear();
+            try {
+                const auto result = CaseModel::scanFolder(Q.dicom_path->text().toStdString());
+                for (const auto& s : result.series) {
+                    auto* item = new QTreeWidgetItem(
+                        {QString::fromStdString(s.description.empty() ? s.series_uid : s.description), QString::number(s.slices),
+                         QString("%1×%2×%3").arg(s.dims.x()).arg(s.dims.y()).arg(s.dims.z()),
+                         QString("%1 %2 %3").arg(fmt(s.spacing.x()), fmt(s.spacing.y()), fmt(s.spacing.z())),
+                         s.refusal.empty() ? (s.warnings.empty() ? "ok" : QString("%1 warnings").arg(s.warnings.size()))
+                                           : "refused: " + QString::fromStdString(s.refusal)});
+                    item->setData(0, Qt::UserRole, QString::fromStdString(s.series_uid));
+                    Q.series->addTopLevelItem(item);
+                }
+                if (Q.series->topLevelItemCount() > 0) Q.series->setCurrentItem(Q.series->topLevelItem(0));
+                say(QString("%1 series found").arg(result.series.size()));
+            } catch (const std::exception& e) {
+                say(QString("Cannot read the CBCT folder: %1").arg(e.what()), true);
+            }
+        });
+        connect(load, &QPushButton::clicked, this, [this] {
+            auto& Q = *pages_;
+            const QString uid = Q.series->currentItem() ? Q.series->currentItem()->data(0, Qt::UserRole).toString() : "";
+            try {
+                QApplication::setOverrideCursor(Qt::WaitCursor);
+                case_->loadImage(Q.dicom_path->text().toStdString(), uid.toStdString());
+                QApplication::restoreOverrideCursor();
+                onImageLoaded();
+                say("CBCT loaded");
+            } catch (const std::exception& e) {
+                QApplication::restoreOverrideCursor();
+                say(QString("Cannot load the CBCT: %1").arg(e.what()), true);
+            }
+        });
+        connect(accept, &QPushButton::clicked, this, [this] {
+            try {
+                case_->completeLoadImage();
+                stepDone(Step::LOAD_IMAGE);
+            } catch (const std::exception& e) {
+                say(e.what(), true);
+            }
+        });
+    }
+
+    // 2. Plan.
+    {
+        auto* page = new QWidget;
+        auto* v = new QVBoxLayout(page);
+        auto* form = new QFormLayout;
+        P.implant = new QComboBox(page);
+        P.implant->setObjectName("implantCombo");
+        form->addRow("Implant", P.implant);
+        auto* entry_row = new QHBoxLayout;
+        auto* apex_row = new QHBoxLayout;
+        const char* en[] = {"entryX", "entryY", "entryZ"};
+        const char* an[] = {"apexX", "apexY", "apexZ"};
+        for (int i = 0; i < 3; ++i) {
+            P.entry[static_cast<std::size_t>(i)] = coordinate(en[i], page);
+            P.apex[static_cast<std::size_t>(i)] = coordinate(an[i], page);
+            entry_row->addWidget(P.entry[static_cast<std::size_t>(i)]);
+            apex_row->addWidget(P.apex[static_cast<std::size_t>(i)]);
+        }
+        form->addRow("Entry (mm)", entry_row);
+        form->addRow("Apex (mm)", apex_row);
+        v->addLayout(form);
+        auto* click_row = new QHBoxLayout;
+        click_row->addWidget(new QLabel("Click in a slice sets:", page));
+        P.click_entry = new QRadioButton("entry", page);
+        P.click_entry->setObjectName("clickEntry");
+        P.click_apex = new QRadioButton("apex", page);
+        P.click_apex->setObjectName("clickApex");
+        P.click_entry->setChecked(true);
+        click_row->addWidget(P.click_entry);
+        click_row->addWidget(P.click_apex);
+        v->addLayout(click_row);
+        auto* buttons = new QHBoxLayout;
+        auto* suggest = button("Phantom site 46", "suggestButton", page);
+        auto* check = button("Check plan", "checkPlanButton", page);
+        buttons->addWidget(suggest);
+        buttons->addWidget(check);
+        v->addLayout(buttons);
+        v->addWidget(new QLabel("Safety findings:", page));
+        P.findings = new QListWidget(page);
+        P.findings->setObjectName("findingsList");
+        P.findings->setWordWrap(true);
+        v->addWidget(P.findings, 1);
+        auto* accept = button("Accept plan", "acceptPlanButton", page);
+        v->addWidget(accept);
+        pages_stack_->addWidget(page);
+        connect(P.click_apex, &QRadioButton::toggled, this, [this](bool on) { click_sets_apex_ = on; });
+        connect(suggest, &QPushButton::clicked, this, [this] {
+            auto& Q = *pages_;
+            const auto s = case_->suggestedPlan(Q.implant->currentText().toStdString());
+            if (!s) {
+                say("No phantom truth beside this CBCT: place entry and apex by clicking in the slices", true);
+                return;
+            }
+            for (std::size_t i = 0; i < 3; ++i) {
+                Q.entry[i]->setValue(s->first(static_cast<int>(i)));
+                Q.apex[i]->setValue(s->second(static_cast<int>(i)));
+            }
+            Q.entry[0]->parentWidget()->findChild<QPushButton*>("checkPlanButton")->click();
+        });
+        connect(check, &QPushButton::clicked, this, [this] {
+            auto& Q = *pages_;
+            Eigen::Vector3d e, a;
+            for (std::size_t i = 0; i < 3; ++i) {
+                e(static_cast<int>(i)) = Q.entry[i]->value();
+                a(static_cast<int>(i)) = Q.apex[i]->value();
+            }
+            try {
+                case_->setPlan(Q.implant->currentText().toStdString(), e, a);
+                onPlanChanged();
+                say(QString("Plan checked: %1").arg(QString::fromStdString(planning::worstSeverity(*case_->plan()))));
+            } catch (const std::exception& ex) {
+                say(QString("Plan refused: %1").arg(ex.what()), true);
+            }
+        });
+        connect(accept, &QPushButton::clicked, this, [this] {
+            try {
+                case_->completePlan();
+                stepDone(Step::PLAN);
+            } catch (const std::exception& e) {
+                say(e.what(), true);
+            }
+        });
+    }
+
+    // 3. Calibrate instrument.
+    {
+        auto* page = new QWidget;
+        auto* v = new QVBoxLayout(page);
+        auto* info = new QLabel("Put the ball drill's tip in the calibration pit and rotate the handpiece about it "
+                                "(cone of about ±20°, all round), then stop.", page);
+        info->setWordWrap(true);
+        v->addWidget(info);
+        P.pivot_start = button("Start pivot recording", "pivotStartButton", page);
+        P.pivot_stop = button("Stop and calibrate", "pivotStopButton", page);
+        P.pivot_stop->setEnabled(false);
+        v->addWidget(P.pivot_start);
+        P.pivot_progress = new QProgressBar(page);
+        P.pivot_progress->setObjectName("pivotProgress");
+        P.pivot_progress->setRange(0, 100);
+        v->addWidget(P.pivot_progress);
+        P.pivot_label = new QLabel(page);
+        P.pivot_label->setObjectName("pivotLabel");
+        v->addWidget(P.pivot_label);
+        v->addWidget(P.pivot_stop);
+        P.calibration = new QLabel(page);
+        P.calibration->setObjectName("calibrationResult");
+        P.calibration->setWordWrap(true);
+        v->addWidget(P.calibration);
+        auto* load = button("Load instrument file…", "loadInstrumentButton", page);
+        v->addWidget(load);
+        v->addStretch(1);
+        auto* accept = button("Accept calibration", "acceptCalibrationButton", page);
+        v->addWidget(accept);
+        pages_stack_->addWidget(page);
+        connect(P.pivot_start, &QPushButton::clicked, this, [this] {
+            tracking_->startRecording();
+            pivot_recording_ = true;
+            pages_->pivot_start->setEnabled(false);
+            pages_->pivot_stop->setEnabled(true);
+            say("Recording the pivot…");
+        });
+        connect(P.pivot_stop, &QPushButton::clicked, this, [this] {
+            pivot_recording_ = false;
+            pages_->pivot_start->setEnabled(true);
+            pages_->pivot_stop->setEnabled(false);
+            const auto rec = tracking_->stopRecording();
+            const ToolDefinition* tool = nullptr;
+            for (const auto& t : tracking_->site().tools) {
+                if (t.name == tracking_->instrumentTool()) tool = &t;
+            }
+            if (!tool) {
+                say("The site has no instrument tool", true);
+                return;
+            }
+            try {
+                case_->calibratePivot(rec.instrument_poses, *tool);
+                onInstrumentChanged();
+                say("Pivot calibrated");
+            } catch (const std::exception& e) {
+                say(QString("Pivot calibration refused: %1").arg(e.what()), true);
+            }
+        });
+        connect(load, &QPushButton::clicked, this, [this] {
+            const QString f = QFileDialog::getOpenFileName(this, "Instrument file", {}, "JSON (*.json)");
+            if (f.isEmpty()) return;
+            try {
+                case_->loadInstrument(f.toStdString());
+                onInstrumentChanged();
+            } catch (const std::exception& e) {
+                say(e.what(), true);
+            }
+        });
+        connect(accept, &QPushButton::clicked, this, [this] {
+            try {
+                case_->completeCalibration();
+                stepDone(Step::CALIBRATE_INSTRUMENT);
+            } catch (const std::exception& e) {
+                say(e.what(), true);
+            }
+        });
+    }
+
+    // 4. Register.
+    {
+        auto* page = new QWidget;
+        auto* v = new QVBoxLayout(page);
+        auto* info = new QLabel("Touch the selected fiducial of the locating tube with the drill tip and collect. "
+                                "Redo a point by selecting it and collecting again.", page);
+        info->setWordWrap(true);
+        v->addWidget(info);
+        P.fiducials = new QTableWidget(0, 3, page);
+        P.fiducials->setObjectName("fiducialTable");
+        P.fiducials->setHorizontalHeaderLabels({"Image position (mm)", "Collected", "FRE (mm)"});
+        P.fiducials->horizontalHeader()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+        P.fiducials->horizontalHeader()->setStretchLastSection(true);
+        P.fiducials->setSelectionBehavior(QAbstractItemView::SelectRows);
+        P.fiducials->setSelectionMode(QAbstractItemView::SingleSelection);
+        P.fiducials->setEditTriggers(QAbstractItemView::NoEditTriggers);
+        v->addWidget(P.fiducials, 1);
+        auto* row = new QHBoxLayout;
+        auto* collect = button("Collect selected", "collectButton", page);
+        auto* forget = button("Forget selected", "forgetButton", page);
+        row->addWidget(collect);
+        row->addWidget(forget);
+        v->addLayout(row);
+        P.registration = new QLabel(page);
+        P.registration->setObjectName("registrationLabel");
+        P.registration->setWordWrap(true);
+        v->addWidget(P.registration);
+        auto* accept = button("Accept registration", "acceptRegistrationButton", page);
+        v->addWidget(accept);
+        pages_stack_->addWidget(page);
+        connect(collect, &QPushButton::clicked, this, [this] {
+            const int r = pages_->fiducials->currentRow();
+            if (r < 0) {
+                say("Select a fiducial first", true);
+                return;
+            }
+            if (!case_->instrument()) {
+                say("Calibrate the instrument first", true);
+                return;
+            }
+            tracking_->startRecording();
+            collecting_ = static_cast<std::size_t>(r);
+            say(QString("Collecting fiducial %1…").arg(r + 1));
+        });
+        connect(forget, &QPushButton::clicked, this, [this] {
+            const int r = pages_->fiducials->currentRow();
+            if (r < 0) return;
+            case_->forgetFiducial(static_cast<std::size_t>(r));
+            onRegistrationChanged();
+        });
+        connect(accept, &QPushButton::clicked, this, [this] {
+            try {
+                case_->completeRegistration();
+                stepDone(Step::REGISTER);
+            } catch (const std::exception& e) {
+                say(e.what(), true);
+            }
+        });
+    }
+
+    // 5. Navigate.
+    {
+        auto* page = new QWidget;
+        auto* v = new QVBoxLayout(page);
+        P.nav_start = button("Start navigation", "navStartButton", page);
+        auto* finish = button("Finish drilling", "navFinishButton", page);
+        v->addWidget(P.nav_start);
+        P.path = new QLabel("Drilled path: 0 points", page);
+        P.path->setObjectName("pathLabel");
+        v->addWidget(P.path);
+        v->addWidget(finish);
+        v->addStretch(1);
+        pages_stack_->addWidget(page);
+        connect(P.nav_start, &QPushButton::clicked, this, [this] { startNavigation(); });
+        connect(finish, &QPushButton::clicked, this, [this] { finishNavigation(); });
+    }
+
+    // 6. Verify.
+    {
+        auto* page = new QWidget;
+        auto* v = new QVBoxLayout(page);
+        auto* compute = button("Compute deviation report", "computeReportButton", page);
+        v->addWidget(compute);
+        P.report = new QTableWidget(0, 2, page);
+        P.report->setObjectName("reportTable");
+        P.report->setHorizontalHeaderLabels({"Deviation", "Value"});
+        P.report->horizontalHeader()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+        P.report->horizontalHeader()->setStretchLastSection(true);
+        P.report->verticalHeader()->setVisible(false);
+        P.report->setEditTriggers(QAbstractItemView::NoEditTriggers);
+        v->addWidget(P.report, 1);
+        auto* accept = button("Accept report", "acceptVerifyButton", page);
+        v->addWidget(accept);
+        pages_stack_->addWidget(page);
+        connect(compute, &QPushButton::clicked, this, [this] {
+            try {
+                const auto& r = case_->verify();
+                auto& T = *pages_->report;
+                const std::vector<std::pair<QString, QString>> rows = {
+                    {"Entry deviation", fmt(r.deviation.entry_mm) + " mm"},
+                    {"Exit (apex) deviation", fmt(r.deviation.exit_mm) + " mm"},
+                    {"Angle deviation", fmt(r.deviation.angle_deg) + "°"},
+                    {"Depth (+ deeper)", fmt(r.deviation.depth_mm) + " mm"},
+                    {"Lateral at entry", fmt(r.deviation.lateral_entry_mm) + " mm"},
+                    {"Lateral at apex", fmt(r.deviation.lateral_exit_mm) + " mm"},
+                    {"Path points / line RMS", QString("%1 / %2 mm").arg(r.points).arg(fmt(r.line_rms_mm))}};
+                T.setRowCount(static_cast<int>(rows.size()));
+                for (int i = 0; i < static_cast<int>(rows.size()); ++i) {
+                    T.setItem(i, 0, new QTableWidgetItem(rows[static_cast<std::size_t>(i)].first));
+                    T.setItem(i, 1, new QTableWidgetItem(rows[static_cast<std::size_t>(i)].second));
+                }
+                say("Deviation report computed from the navigated drill path");
+            } catch (const std::exception& e) {
+                say(e.what(), true);
+            }
+        });
+        connect(accept, &QPushButton::clicked, this, [this] {
+            try {
+                case_->completeVerify();
+                stepDone(Step::VERIFY);
+            } catch (const std::exception& e) {
+                say(e.what(), true);
+            }
+        });
+    }
+
+    // QA console (QA sites only).
+    P.qa = new QGroupBox("QA console: simulated operator", left);
+    P.qa->setObjectName("qaConsole");
+    {
+        auto* g = new QGridLayout(P.qa);
+        auto* rest = button("Rest", "qaRest", P.qa);
+        auto* pivot = button("Pivot in pit", "qaPivot", P.qa);
+        auto* touch = button("Touch fiducial", "qaTouch", P.qa);
+        auto* hover = button("Hover over entry", "qaHover", P.qa);
+        auto* drill = button("Drill along plan", "qaDrill", P.qa);
+        auto* wander = button("Wander", "qaWander", P.qa);
+        P.qa_lateral = coordinate("qaLateral", P.qa);
+        P.qa_lateral->setRange(-5, 5);
+        P.qa_lateral->setSuffix(" mm");
+        P.qa_angle = coordinate("qaAngle", P.qa);
+        P.qa_angle->setRange(-20, 20);
+        P.qa_angle->setSuffix("°");
+        g->addWidget(rest, 0, 0);
+        g->addWidget(pivot, 0, 1);
+        g->addWidget(touch, 0, 2);
+        g->addWidget(hover, 1, 0);
+        g->addWidget(wander, 1, 1);
+        g->addWidget(drill, 1, 2);
+        g->addWidget(new QLabel("drill error: lateral", P.qa), 2, 0);
+        g->addWidget(P.qa_lateral, 2, 1);
+        g->addWidget(P.qa_angle, 2, 2);
+        int col = 0;
+        for (const char* cam : {"left", "middle", "right"}) {
+            auto* cb = new QCheckBox(QString("block %1").arg(cam), P.qa);
+            cb->setObjectName(QString("qaBlock_%1").arg(cam));
+            g->addWidget(cb, 3, col++);
+            connect(cb, &QCheckBox::toggled, this, [this, name = std::string(cam)](bool on) {
+                if (qa_) qa_->blockCamera(name, on);
+            });
+        }
+        connect(rest, &QPushButton::clicked, this, [this] { qa_->rest(); });
+        connect(pivot, &QPushButton::clicked, this, [this] { qa_->pivot(); });
+        connect(wander, &QPushButton::clicked, this, [this] { qa_->wander(); });
+        connect(touch, &QPushButton::clicked, this, [this] {
+            const int r = pages_->fiducials->currentRow();
+            if (!case_->image() || r < 0 || r >= static_cast<int>(case_->image()->fiducials_mm.size())) {
+                say("QA: select a fiducial in the register step", true);
+                return;
+            }
+            // The simulated hand touches the bead's true centre when the phantom's truth is known.
+            const auto& img = *case_->image();
+            const auto target = img.truth && static_cast<std::size_t>(r) < img.truth->fiducials_mm.size()
+                                    ? img.truth->fiducials_mm[static_cast<std::size_t>(r)]
+                                    : img.fiducials_mm[static_cast<std::size_t>(r)];
+            qa_->touch(target, 0.05, static_cast<unsigned>(r + 1));
+        });
+        connect(hover, &QPushButton::clicked, this, [this] {
+            if (!case_->plan()) return say("QA: no plan", true);
+            qa_->hover(case_->plan()->entry_mm, case_->plan()->apex_mm);
+        });
+        connect(drill, &QPushButton::clicked, this, [this] {
+            if (!case_->plan()) return say("QA: no plan", true);
+            const auto t = qa_->drill(case_->plan()->entry_mm, case_->plan()->apex_mm, pages_->qa_lateral->value(),
+                                      pages_->qa_angle->value());
+            say(QString("QA: drilling from %1 to %2 (truth)").arg(fmt(t.entry_mm), fmt(t.apex_mm)));
+        });
+    }
+    P.qa->setVisible(qa_.has_value());
+    lv->addWidget(P.qa);
+
+    // Views: 3D and target on top, three slices below.
+    auto* views = new QWidget(split);
+    auto* grid = new QGridLayout(views);
+    grid->setContentsMargins(2, 2, 2, 2);
+    view3d_ = new View3D(views);
+    view3d_->setObjectName("view3d");
+    target_ = new TargetView(views);
+    grid->addWidget(view3d_, 0, 0, 1, 2);
+    grid->addWidget(target_, 0, 2);
+    const SliceOrientation o[] = {SliceOrientation::AXIAL, SliceOrientation::CORONAL, SliceOrientation::SAGITTAL};
+    for (int i = 0; i < 3; ++i) {
+        slices_[static_cast<std::size_t>(i)] = new SliceView(o[i], views);
+        slices_[static_cast<std::size_t>(i)]->setObjectName(QString("slice_%1").arg(toString(o[i])).toLower());
+        grid->addWidget(slices_[static_cast<std::size_t>(i)], 1, i);
+        slices_[static_cast<std::size_t>(i)]->onClick([this](const Eigen::Vector3d& p) {
+            if (current_ != Step::PLAN) {
+                for (auto* s : slices_) s->setCenter(p);
+                return;
+            }
+            auto& Q = *pages_;
+            auto& boxes = click_sets_apex_ ? Q.apex : Q.entry;
+            for (std::size_t k = 0; k < 3; ++k) boxes[k]->setValue(p(static_cast<int>(k)));
+            say(QString("%1 set to %2").arg(click_sets_apex_ ? "Apex" : "Entry", fmt(p)));
+            if (!click_sets_apex_) Q.click_apex->setChecked(true);
+        });
+    }
+    panoramic_ = new PanoramicView(views);
+    grid->addWidget(panoramic_, 2, 0, 1, 3);
+    grid->setRowStretch(2, 1);
+    grid->setRowStretch(0, 3);
+    grid->setRowStretch(1, 2);
+    grid->setColumnStretch(0, 1);
+    grid->setColumnStretch(1, 1);
+    grid->setColumnStretch(2, 1);
+
+    status_ = new StatusPanel(split);
+    split->addWidget(left);
+    split->addWidget(views);
+    split->addWidget(status_);
+    split->setStretchFactor(0, 0);
+    split->setStretchFactor(1, 1);
+    split->setStretchFactor(2, 0);
+    left->setMinimumWidth(360);
+    left->setMaximumWidth(440);
+    status_->setMaximumWidth(330);
+}
+
+void MainWindow::refreshSteps() {
+    if (!case_) return;
+    const auto& wf = case_->workflow();
+    for (int i = 0; i < 6; ++i) {
+        const Step s = navigation::kAllSteps[i];
+        auto* item = step_list_->item(i);
+        const bool done = wf.done(s);
+        const bool can = wf.missing(s).empty();
+        item->setText(stepTitle(s) + (done ? "   ✔ done" : can ? "" : "   (locked)"));
+        item->setForeground(done ? QColor(80, 190, 100) : can ? palette().text().color() : QColor(140, 140, 140));
+    }
+}
+
+void MainWindow::showStep(Step step) {
+    if (!case_) return;
+    const auto missing = case_->workflow().missing(step);
+    if (!missing.empty()) {
+        QStringList names;
+        for (Step m : missing) names << stepTitle(m);
+        say(QString("%1 needs: %2").arg(stepTitle(step), names.join(", ")), true);
+        step_list_->blockSignals(true);
+        step_list_->setCurrentRow(static_cast<int>(current_));
+        step_list_->blockSignals(false);
+        return;
+    }
+    current_ = step;
+    step_list_->blockSignals(true);
+    step_list_->setCurrentRow(static_cast<int>(step));
+    step_list_->blockSignals(false);
+    pages_stack_->setCurrentIndex(static_cast<int>(step));
+    if (step == Step::PLAN && case_->plan()) {
+        for (auto* s : slices_) s->setCenter(case_->plan()->entry_mm);
+    }
+}
+
+void MainWindow::stepDone(Step step) {
+    refreshSteps();
+    say(QString("%1: done, saved in the case").arg(stepTitle(step)));
+    if (!screenshot_dir_.empty()) {
+        char name[64];
+        std::snprintf(name, sizeof name, "%02d_%s.png", ++screenshots_, navigation::toString(step));
+        saveScreenshot(screenshot_dir_ / name);
+    }
+    const auto next = case_->workflow().next();
+    if (next) showStep(*next);
+}
+
+void MainWindow::onImageLoaded() {
+    const auto& img = *case_->image();
+    auto& P = *pages_;
+    P.dicom_path->setText(QString::fromStdString(img.dicom_dir.string()));
+    P.warnings->clear();
+    for (const auto& w : img.warnings) P.warnings->addItem(QString::fromStdString(w));
+    if (img.warnings.empty()) P.warnings->addItem("(none)");
+    P.image_summary->setText(QString("%1\n%2×%3×%4 voxels of %5 mm, HU %6..%7\nFiducials: %8 found, %9 ordered by the tube layout%10")
+                                 .arg(QString::fromStdString(img.series.description))
+                                 .arg(img.series.dims.x()).arg(img.series.dims.y()).arg(img.series.dims.z())
+                                 .arg(fmt(img.series.spacing.x()))
+                                 .arg(img.series.hu_min).arg(img.series.hu_max)
+                                 .arg(img.beads_found).arg(img.fiducials_mm.size())
+                                 .arg(img.truth ? "\nPhantom truth found: anatomy from truth.json" : ""));
+    volume_ = makeVtkVolume(img.volume);
+    view3d_->setVolume(volume_);
+    view3d_->setFiducials(img.fiducials_mm, {});
+    for (auto* s : slices_) {
+        s->setVolume(volume_);
+        s->setFiducials(img.fiducials_mm);
+    }
+    if (const auto arch = fitArch(*img.volume)) {
+        panoramic_->setPanoramic(makePanoramic(*img.volume, *arch));
+    } else {
+        panoramic_->setPanoramic(std::nullopt);
+    }
+    P.implant->clear();
+    for (const auto& e : case_->library()) P.implant->addItem(QString::fromStdString(e.spec.id));
+    P.implant->setCurrentText("GBL-3.3x8");
+    P.fiducials->setRowCount(static_cast<int>(img.fiducials_mm.size()));
+    for (int i = 0; i < static_cast<int>(img.fiducials_mm.size()); ++i) {
+        P.fiducials->setVerticalHeaderItem(i, new QTableWidgetItem(QString("F%1").arg(i + 1)));
+        P.fiducials->setItem(i, 0, new QTableWidgetItem(fmt(img.fiducials_mm[static_cast<std::size_t>(i)])));
+    }
+    onRegistrationChanged();
+}
+
+void MainWindow::onPlanChanged() {
+    const auto& plan = case_->plan();
+    auto& P = *pages_;
+    P.findings->clear();
+    if (plan) {
+        P.implant->setCurrentText(QString::fromStdString(plan->implant.id));
+        for (std::size_t i = 0; i < 3; ++i) {
+            P.entry[i]->setValue(plan->entry_mm(static_cast<int>(i)));
+            P.apex[i]->setValue(plan->apex_mm(static_cast<int>(i)));
+        }
+        for (const auto& f : plan->findings) {
+            auto* item = new QListWidgetItem(QString("%1 [%2] %3")
+                                                 .arg(QString::fromStdString(f.severity).toUpper(),
+                                                      QString::fromStdString(f.name), QString::fromStdString(f.message)));
+            if (f.severity == "error") item->setForeground(QColor(230, 60, 60));
+            if (f.severity == "warning") item->setForeground(QColor(230, 160, 30));
+            P.findings->addItem(item);
+        }
+        for (auto* s : slices_) s->setCenter(plan->entry_mm);
+    }
+    view3d_->setPlan(plan);
+    for (auto* s : slices_) s->setPlan(plan);
+    if (plan) {
+        panoramic_->setPlan(std::make_pair(plan->entry_mm, plan->apex_mm));
+    } else {
+        panoramic_->setPlan(std::nullopt);
+    }
+}
+
+void MainWindow::onInstrumentChanged() {
+    const auto& ins = case_->instrument();
+    if (!ins) return;
+    QString text = QString("Instrument '%1' on tool '%2'\nTip %3 mm, axis %4")
+                       .arg(QString::fromStdString(ins->name), QString::fromStdString(ins->tool), fmt(ins->tip_mm),
+                            QString("(%1, %2, %3)").arg(fmt(ins->axis.x(), 3), fmt(ins->axis.y(), 3), fmt(ins->axis.z(), 3)));
+    if (const auto& p = case_->pivot()) {
+        text += QString("\nPivot RMS %1 mm, %2 samples (%3 rejected), spread %4°")
+                    .arg(fmt(p->rms_mm, 3))
+                    .arg(p->samples_used)
+                    .arg(p->samples_rejected)
+                    .arg(fmt(p->rotation_spread.max_deg, 1));
+        for (const auto& w : p->warnings) text += "\nwarning: " + QString::fromStdString(w);
+    }
+    pages_->calibration->setText(text);
+}
+
+void MainWindow::onRegistrationChanged() {
+    if (!case_->image()) return;
+    const auto& reg = case_->registration();
+    auto& T = *pages_->fiducials;
+    std::vector<bool> touched;
+    for (int i = 0; i < T.rowCount(); ++i) {
+        const bool t = static_cast<std::size_t>(i) < reg.touched_mm.size() && reg.touched_mm[static_cast<std::size_t>(i)];
+        touched.push_back(t);
+        T.setItem(i, 1, new QTableWidgetItem(t ? "yes" : "—"));
+        const double fre = static_cast<std::size_t>(i) < reg.fre_mm.size() ? reg.fre_mm[static_cast<std::size_t>(i)] : NAN;
+        T.setItem(i, 2, new QTableWidgetItem(std::isnan(fre) ? "—" : fmt(fre, 3)));
+    }
+    view3d_->setFiducials(case_->image()->fiducials_mm, touched);
+    if (reg.result) {
+        QString text = QString("FRE RMS %1 mm over %2 fiducials; predicted TRE at the apex %3 mm")
+                           .arg(fmt(reg.result->fre_rms_mm, 3))
+                           .arg(reg.result->fre_mm.size())
+                           .arg(fmt(reg.predicted_tre_mm, 3));
+        if (reg.result->outlier >= 0) text += "\nOutlier: " + QString::fromStdString(reg.result->outlier_reason);
+        for (const auto& w : reg.result->warnings) text += "\nwarning: " + QString::fromStdString(w);
+        pages_->registration->setText(text);
+        status_->setRegistration(reg.result->fre_rms_mm, reg.predicted_tre_mm);
+        // The reference template's markers, now in the image frame.
+        std::vector<Eigen::Vector3d> markers;
+        for (const auto& t : tracking_->site().tools) {
+            if (t.name != tracking_->referenceTool()) continue;
+            for (const auto& m : t.markers) markers.push_back(reg.result->moving_to_fixed.matrix() * m);
+        }
+        view3d_->setReference(markers);
+    } else {
+        pages_->registration->setText("Collect at least 3 fiducials");
+        status_->setRegistration(std::nullopt, std::nullopt);
+        view3d_->setReference({});
+    }
+}
+
+void MainWindow::startNavigation() {
+    auto nav = case_->makeNavigator(tracking_->instrumentTool(), tracking_->referenceTool(), &tracking_->session().events());
+    if (!nav) {
+        say("Navigation needs the plan, the instrument and the registration", true);
+        return;
+    }
+    tracking_->clearDrilledPath();
+    tracking_->setNavigator(std::move(nav));
+    say("Navigating");
+}
+
+void MainWindow::finishNavigation() {
+    if (!tracking_->navigating()) {
+        say("Start navigation first", true);
+        return;
+    }
+    const auto path = tracking_->drilledPath();
+    tracking_->setNavigator(nullptr);
+    try {
+        case_->completeNavigation(path);
+        stepDone(Step::NAVIGATE);
+    } catch (const std::exception& e) {
+        say(e.what(), true);
+    }
+}
+
+double MainWindow::displayFps() const {
+    const qint64 now = clock_.elapsed();
+    int n = 0;
+    for (auto t : render_times_) n += (now - t) <= 1000;
+    return n;
+}
+
+void MainWindow::refresh() {
+    const auto snap = tracking_->snapshot();
+    const registration::PairedResult* reg =
+        case_ && case_->registration().result ? &*case_->registration().result : nullptr;
+    // The drill in the image frame: only from fresh, usable poses of both tools.
+    std::optional<DrillPose> drill;
+    const auto* hp = snap.tool(tracking_->instrumentTool());
+    const auto* ref = snap.tool(tracking_->referenceTool());
+    const bool nav_invalid = snap.navigation && snap.navigation->state == navigation::GuidanceState::INVALID;
+    if (case_ && reg && case_->instrument() && hp && ref && hp->pose && ref->pose && snap.running && !nav_invalid) {
+        DrillPose d;
+        d.instrument_to_image = Eigen::Isometry3d(reg->moving_to_fixed.matrix()) * ref->pose->inverse() * *hp->pose;
+        d.tip_mm = case_->instrument()->tip_mm;
+        d.axis = case_->instrument()->axis;
+        d.degraded = hp->status != ToolStatus::OK || ref->status != ToolStatus::OK;
+        drill = d;
+    }
+    view3d_->setDrill(drill);
+    if (drill && (current_ == Step::NAVIGATE || current_ == Step::REGISTER)) {
+        const Eigen::Vector3d tip = drill->instrument_to_image * drill->tip_mm;
+        const Eigen::Vector3d axis = (drill->instrument_to_image.linear() * drill->axis).normalized();
+        // The slices follow the tip at half the display rate (reslicing three planes costs ~5 ms).
+        if (status_tick_ % 2 == 0) {
+            for (auto* s : slices_) {
+                if (current_ == Step::NAVIGATE) s->setCenter(tip);
+                s->setTip(std::make_pair(tip, axis));
+            }
+            panoramic_->setTip(tip);
+        }
+    } else {
+        for (auto* s : slices_) s->setTip(std::nullopt);
+        panoramic_->setTip(std::nullopt);
+    }
+    std::optional<navigation::PlannedAxis> planned;
+    if (case_ && case_->plan()) planned = navigation::PlannedAxis{case_->plan()->entry_mm, case_->plan()->apex_mm};
+    target_->setGuidance(snap.navigation, planned ? &*planned : nullptr);
+    if (view3d_->renderIfChanged()) {
+        ++display_frames_;
+        render_times_.push_back(clock_.elapsed());
+        while (!render_times_.empty() && clock_.elapsed() - render_times_.front() > 1000) render_times_.pop_front();
+    }
+    // Slow-changing panels at ~6 Hz.
+    if (++status_tick_ % 10 == 0) {
+        status_->update(snap, displayFps());
+        const auto events = tracking_->eventsSince(event_seq_);
+        if (!events.empty()) event_seq_ = events.back().seq;
+        status_->addEvents(events);
+        if (current_ == Step::NAVIGATE) {
+            pages_->path->setText(QString("Drilled path: %1 points%2")
+                                      .arg(tracking_->drilledPath().size())
+                                      .arg(tracking_->navigating() ? "  (navigating)" : ""));
+        }
+    }
+    if (pivot_recording_) {
+        const auto rec = tracking_->recording();
+        const auto p = CaseModel::pivotProgress(rec.instrument_poses);
+        pages_->pivot_progress->setValue(static_cast<int>(std::lround(100.0 * p.fraction)));
+        pages_->pivot_label->setText(QString("%1 / %2 poses, rotation %3° / %4° (second axis %5°)%6")
+                                         .arg(p.samples)
+                                         .arg(p.samples_needed)
+                                         .arg(fmt(p.spread_deg, 1))
+                                         .arg(fmt(p.spread_needed_deg, 0))
+                                         .arg(fmt(p.second_axis_deg, 1))
+                                         .arg(p.ready ? "  — ready, stop to calibrate" : ""));
+    }
+    if (collecting_) {
+        const auto rec = tracking_->recording();
+        if (rec.instrument_in_reference.size() >= 15 || rec.frames >= 90) {
+            const std::size_t k = *collecting_;
+            collecting_.reset();
+            const auto done = tracking_->stopRecording();
+            try {
+                case_->touchFiducial(k, done.instrument_in_reference);
+                onRegistrationChanged();
+                say(QString("Fiducial %1 collected (%2 frames)").arg(k + 1).arg(done.instrument_in_reference.size()));
+                if (static_cast<int>(k) + 1 < pages_->fiducials->rowCount()) pages_->fiducials->selectRow(static_cast<int>(k) + 1);
+            } catch (const std::exception& e) {
+                say(QString("Fiducial %1 not collected: %2").arg(k + 1).arg(e.what()), true);
+            }
+        }
+    }
+}
+
+bool MainWindow::saveScreenshot(const std::filesystem::path& file) {
+    refresh();
+    status_->update(tracking_->snapshot(), displayFps());
+    status_->addEvents(tracking_->eventsSince(event_seq_));
+    if (const auto events = tracking_->eventsSince(event_seq_); !events.empty()) event_seq_ = events.back().seq;
+    QApplication::processEvents();  // lays out rows the status panel just added
+    std::filesystem::create_directories(file.parent_path());
+    return grab().save(QString::fromStdString(file.string()));
+}
+
+void MainWindow::waitFrames(int frames) {
+    const auto start = tracking_->snapshot().frames;
+    QElapsedTimer t;
+    t.start();
+    while (tracking_->snapshot().frames < start + static_cast<std::uint64_t>(frames) && t.elapsed() < 20000) {
+        QApplication::processEvents(QEventLoop::AllEvents, 10);
+    }
+}
+
+bool MainWindow::qaPrepareNavigation(const std::filesystem::path& phantom_dir, std::string* error) {
+    if (!qa_) {
+        *error = "not a QA site";
+        return false;
+    }
+    try {
+        if (!case_->image()) {
+            if (!std::filesystem::exists(phantom_dir / "truth.json")) {
+                phantom::PhantomOptions po;
+                phantom::writePhantom(phantom::generateJawPhantom(po), phantom_dir);
+            }
+            case_->loadImage(phantom_dir / "dicom");
+            onImageLoaded();
+            case_->completeLoadImage();
+        }
+        if (!case_->plan()) {
+            const auto s = case_->suggestedPlan("GBL-3.3x8");
+            if (!s) throw std::runtime_error("no phantom truth beside the CBCT");
+            case_->setPlan("GBL-3.3x8", s->first, s->second);
+            onPlanChanged();
+            case_->completePlan();
+        }
+        if (!case_->instrument()) {
+            qa_->pivot();
+            waitFrames(5);
+            tracking_->startRecording();
+            waitFrames(200);
+            const auto rec = tracking_->stopRecording();
+            for (const auto& t : tracking_->site().tools) {
+                if (t.name == tracking_->instrumentTool()) case_->calibratePivot(rec.instrument_poses, t);
+            }
+            onInstrumentChanged();
+            case_->completeCalibration();
+        }
+        if (!case_->registration().result) {
+            const auto& img = *case_->image();
+            for (std::size_t k = 0; k < img.fiducials_mm.size(); ++k) {
+                qa_->touch(img.truth ? img.truth->fiducials_mm[k] : img.fiducials_mm[k], 0.05, static_cast<unsigned>(k + 1));
+                waitFrames(3);
+                tracking_->startRecording();
+                waitFrames(10);
+                case_->touchFiducial(k, tracking_->stopRecording().instrument_in_reference);
+            }
+            onRegistrationChanged();
+            case_->completeRegistration();
+        }
+        refreshSteps();
+        showStep(Step::NAVIGATE);
+        startNavigation();
+        return true;
+    } catch (const std::exception& e) {
+        *error = e.what();
+        return false;
+    }
+}
+
+}  // namespace trident::gui

@@ -1,0 +1,95 @@
+#pragma once
+// The main window: workflow panel (steps and their pages, QA console on QA sites), the 3D view, the
+// three slices, the target view and the status panel. A timer pulls the tracking snapshot (never
+// blocking the tracking thread) and updates only what changed.
+#include <QElapsedTimer>
+#include <QMainWindow>
+#include <deque>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "panels.hpp"
+#include "trident/gui/case_model.hpp"
+#include "trident/gui/qa_driver.hpp"
+#include "trident/gui/tracking_service.hpp"
+#include "views.hpp"
+
+class QLabel;
+class QListWidget;
+class QStackedWidget;
+
+namespace trident::gui {
+
+class MainWindow : public QMainWindow {
+public:
+    MainWindow(std::unique_ptr<TrackingService> tracking, const std::filesystem::path& case_dir,
+               QWidget* parent = nullptr);
+    ~MainWindow() override;
+
+    TrackingService& tracking() { return *tracking_; }
+    CaseModel* caseModel() { return case_.get(); }
+    QaDriver* qa() { return qa_ ? &*qa_ : nullptr; }
+    View3D* view3d() { return view3d_; }
+    SliceView* slice(int i) { return slices_[static_cast<std::size_t>(i)]; }
+    TargetView* targetView() { return target_; }
+    PanoramicView* panoramicView() { return panoramic_; }
+    StatusPanel* statusPanel() { return status_; }
+
+    void showStep(navigation::Step step);
+    navigation::Step currentStep() const { return current_; }
+    // Shows a message for the user in the workflow panel (errors in red).
+    void say(const QString& text, bool error = false);
+    QString lastMessage() const { return last_message_; }
+    bool saveScreenshot(const std::filesystem::path& file);
+    void setScreenshotDir(const std::filesystem::path& dir) { screenshot_dir_ = dir; }
+    // Display updates (3D renders) per second over the last second.
+    double displayFps() const;
+    int displayFrames() const { return display_frames_; }
+    void refresh();
+
+    // Benchmarks: makes a phantom case ready to navigate through the model and the QA driver (no widgets).
+    bool qaPrepareNavigation(const std::filesystem::path& phantom_dir, std::string* error);
+
+private:
+    struct Pages;
+    void buildUi();
+    void refreshSteps();
+    void onImageLoaded();
+    void onPlanChanged();
+    void onInstrumentChanged();
+    void onRegistrationChanged();
+    void startNavigation();
+    void finishNavigation();
+    void stepDone(navigation::Step step);
+    void waitFrames(int frames);
+
+    std::unique_ptr<TrackingService> tracking_;
+    std::unique_ptr<CaseModel> case_;
+    std::optional<QaDriver> qa_;
+    std::shared_ptr<VtkVolume> volume_;
+    View3D* view3d_ = nullptr;
+    std::array<SliceView*, 3> slices_{};
+    TargetView* target_ = nullptr;
+    PanoramicView* panoramic_ = nullptr;
+    StatusPanel* status_ = nullptr;
+    QLabel* message_ = nullptr;
+    QListWidget* step_list_ = nullptr;
+    QStackedWidget* pages_stack_ = nullptr;
+    std::unique_ptr<Pages> pages_;
+    navigation::Step current_ = navigation::Step::LOAD_IMAGE;
+    QString last_message_;
+    std::filesystem::path screenshot_dir_;
+    int screenshots_ = 0;
+    std::deque<qint64> render_times_;
+    QElapsedTimer clock_;
+    int display_frames_ = 0;
+    std::uint64_t event_seq_ = 0;
+    int status_tick_ = 0;
+    // Collection state.
+    bool pivot_recording_ = false;
+    std::optional<std::size_t> collecting_;
+    bool click_sets_apex_ = false;
+};
+
+}  // namespace trident::gui

@@ -1,0 +1,83 @@
+#include "trident/simulation/remote.hpp"
+
+namespace trident::simulation {
+
+void RemoteChannel::play(const std::string& tool, std::shared_ptr<const Motion> motion) {
+    std::lock_guard lock(mutex_);
+    playing_[tool] = {std::move(motion), std::nullopt};
+    ++plays_;
+}
+
+void RemoteChannel::clear(const std::string& tool) {
+    std::lock_guard lock(mutex_);
+    playing_.erase(tool);
+}
+
+void RemoteChannel::setBlocked(const std::string& camera, bool blocked) {
+    std::lock_guard lock(mutex_);
+    if (blocked) {
+        blocked_.insert(camera);
+    } else {
+        blocked_.erase(camera);
+    }
+}
+
+std::set<std::string> RemoteChannel::blocked() const {
+    std::lock_guard lock(mutex_);
+    return blocked_;
+}
+
+std::optional<Eigen::Isometry3d> RemoteChannel::poseAt(const std::string& tool, double t_s) {
+    std::shared_ptr<const Motion> motion;
+    double start = 0.0;
+    {
+        std::lock_guard lock(mutex_);
+        const auto it = playing_.find(tool);
+        if (it == playing_.end() || !it->second.motion) return std::nullopt;
+        if (!it->second.start_s) it->second.start_s = t_s;
+        motion = it->second.motion;
+        start = *it->second.start_s;
+    }
+    return motion->poseAt(t_s - start);
+}
+
+std::uint64_t RemoteChannel::plays() const {
+    std::lock_guard lock(mutex_);
+    return plays_;
+}
+
+std::shared_ptr<RemoteChannel> remoteChannel(const std::string& name) {
+    static std::mutex mutex;
+    static std::map<std::string, std::weak_ptr<RemoteChannel>> channels;
+    std::lock_guard lock(mutex);
+    auto& slot = channels[name];
+    auto channel = slot.lock();
+    if (!channel) {
+        channel = std::make_shared<RemoteChannel>();
+        slot = channel;
+    }
+    return channel;
+}
+
+namespace {
+
+class RemoteMotion final : public Motion {
+public:
+    RemoteMotion(std::shared_ptr<RemoteChannel> channel, std::string tool, const Eigen::Isometry3d& initial)
+        : channel_(std::move(channel)), tool_(std::move(tool)), initial_(initial) {}
+    Eigen::Isometry3d poseAt(double t_s) const override { return channel_->poseAt(tool_, t_s).value_or(initial_); }
+
+private:
+    std::shared_ptr<RemoteChannel> channel_;
+    std::string tool_;
+    Eigen::Isometry3d initial_;
+};
+
+}  // namespace
+
+std::unique_ptr<Motion> makeRemote(std::shared_ptr<RemoteChannel> channel, std::string tool,
+                                   const Eigen::Isometry3d& initial) {
+    return std::make_unique<RemoteMotion>(std::move(channel), std::move(tool), initial);
+}
+
+}  // namespace trident::simulation

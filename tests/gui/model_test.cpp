@@ -1,0 +1,267 @@
+// The clinical app's model without Qt: the tracking thread over the simulator plugin, the QA driver, and
+// a whole case from the CBCT to the deviation report, checked against the simulated truth.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include "trident/deviation/deviation.hpp"
+#include "trident/gui/case_model.hpp"
+#include "trident/gui/panoramic.hpp"
+#include "trident/gui/qa_driver.hpp"
+#include "trident/gui/tracking_service.hpp"
+#include "trident/kernel/site_config.hpp"
+#include "trident/phantom/phantom.hpp"
+
+using namespace trident;
+using namespace trident::gui;
+namespace fs = std::filesystem;
+
+namespace {
+
+kernel::SiteConfig qaSite() {
+    auto site = kernel::loadSiteConfig(fs::path(TRIDENT_SOURCE_DIR) / "resources" / "sites" / "qa_gui.json");
+    site.plugin_dirs.push_back(TRIDENT_PLUGIN_DIR);
+    return site;
+}
+
+fs::path workDir(const std::string& name) {
+    const fs::path d = fs::path(TRIDENT_BINARY_DIR) / "tests" / "gui" / "work" / name;
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+// A small phantom (0.4 mm voxels) written once per test binary run.
+fs::path phantomDir() {
+    static const fs::path dir = [] {
+        const fs::path d = workDir("phantom");
+        phantom::PhantomOptions o;
+        o.voxel_mm = 0.4;
+        phantom::writePhantom(phantom::generateJawPhantom(o), d);
+        return d;
+    }();
+    return dir;
+}
+
+// Waits until the tracker has delivered `n` more frames (the simulator runs in real time at 60 Hz).
+void waitFrames(const TrackingService& t, std::uint64_t n) {
+    const auto start = t.snapshot().frames;
+    for (int i = 0; i < 2000 && t.snapshot().frames < start + n; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+}
+
+const ToolDefinition& tool(const kernel::SiteConfig& site, const std::string& name) {
+    for (const auto& t : site.tools) {
+        if (t.name == name) return t;
+    }
+    throw std::runtime_error("no tool " + name);
+}
+
+}  // namespace
+
+TEST(TrackingService, RunsTheSiteTrackerOnItsThreadAndReportsCamerasAndTools) {
+    TrackingService tracking(qaSite());
+    ASSERT_TRUE(tracking.start()) << tracking.lastError();
+    waitFrames(tracking, 30);
+    const auto s = tracking.snapshot();
+    EXPECT_TRUE(s.running);
+    EXPECT_GE(s.frames, 30u);
+    EXPECT_DOUBLE_EQ(s.nominal_rate_hz, 60.0);
+    ASSERT_EQ(s.cameras.size(), 3u);
+    for (const auto& [name, status] : s.cameras) EXPECT_EQ(status, CameraStatus::OK) << name;
+    ASSERT_EQ(s.tools.size(), 2u);
+    EXPECT_EQ(s.tools[0].name, "handpiece");
+    EXPECT_EQ(s.tools[0].status, ToolStatus::OK);
+    EXPECT_TRUE(s.tools[0].pose.has_value());
+    EXPECT_GE(s.last_frame_age_ms, 0.0);
+}
+
+TEST(TrackingService, ABlockedCameraIsReportedAndTheToolsAreDegraded) {
+    auto site = qaSite();
+    TrackingService tracking(site);
+    auto qa = QaDriver::forSite(site, tracking.instrumentTool(), tracking.referenceTool());
+    ASSERT_TRUE(qa.has_value());
+    ASSERT_TRUE(tracking.start());
+    qa->blockCamera("right", true);
+    waitFrames(tracking, 10);
+    auto s = tracking.snapshot();
+    EXPECT_EQ(s.cameras.at("right"), CameraStatus::BLOCKED);
+    EXPECT_EQ(s.tools[0].status, ToolStatus::DEGRADED);
+    EXPECT_EQ(s.tools[0].cameras_used.size(), 2u);
+    qa->blockCamera("right", false);
+    waitFrames(tracking, 10);
+    s = tracking.snapshot();
+    EXPECT_EQ(s.cameras.at("right"), CameraStatus::OK);
+    EXPECT_EQ(s.tools[0].status, ToolStatus::OK);
+}
+
+TEST(TrackingService, AStoppedTrackerIsNeverShownAsLive) {
+    TrackingService tracking(qaSite());
+    ASSERT_TRUE(tracking.start());
+    waitFrames(tracking, 10);
+    tracking.stop();
+    // Later than the staleness limit: no pose is usable, every camera is MISSING.
+    const auto s = tracking.snapshot(SteadyClock::now() + std::chrono::milliseconds(500));
+    EXPECT_FALSE(s.running);
+    for (const auto& t : s.tools) {
+        EXPECT_FALSE(t.pose.has_value()) << t.name;
+        EXPECT_FALSE(isUsable(t.status)) << t.name;
+    }
+    for (const auto& [name, status] : s.cameras) EXPECT_EQ(status, CameraStatus::MISSING) << name;
+}
+
+TEST(TrackingService, AMissingTrackerPluginIsAMessageNotACrash) {
+    auto site = qaSite();
+    site.tracker->plugin = "no_such_tracker";
+    TrackingService tracking(site);
+    EXPECT_FALSE(tracking.start());
+    EXPECT_NE(tracking.lastError().find("no_such_tracker"), std::string::npos) << tracking.lastError();
+    const auto s = tracking.snapshot();
+    EXPECT_FALSE(s.running);
+    bool alarm = false;
+    for (const auto& e : tracking.eventsSince(0)) alarm = alarm || e.event.severity == kernel::Severity::Alarm;
+    EXPECT_TRUE(alarm);
+}
+
+TEST(QaDriver, OnlyForSimulatorSitesWithARemoteChannel) {
+    std::string why;
+    auto site = kernel::loadSiteConfig(fs::path(TRIDENT_SOURCE_DIR) / "resources" / "sites" / "simulator.json");
+    EXPECT_FALSE(QaDriver::forSite(site, "handpiece", "reference", &why).has_value());
+    EXPECT_NE(why.find("remote"), std::string::npos) << why;
+    EXPECT_TRUE(QaDriver::forSite(qaSite(), "handpiece", "reference", &why).has_value()) << why;
+}
+
+TEST(CaseModel, ABadCbctFolderIsRefusedWithAClearMessage) {
+    CaseModel model(workDir("bad-cbct-case"));
+    const fs::path empty = workDir("empty-folder");
+    try {
+        model.loadImage(empty);
+        FAIL() << "expected a ConfigError";
+    } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("no DICOM image series"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(model.loadImage("/no/such/folder"), ConfigError);
+    EXPECT_FALSE(model.image().has_value());
+}
+
+// The whole procedure with the simulated operator, through the model only.
+TEST(CaseModel, TheWholeCaseMatchesTheSimulatedTruthAndReopens) {
+    const fs::path case_dir = workDir("case");
+    auto site = qaSite();
+    TrackingService tracking(site);
+    auto qa = QaDriver::forSite(site, tracking.instrumentTool(), tracking.referenceTool());
+    ASSERT_TRUE(qa.has_value());
+    ASSERT_TRUE(tracking.start());
+    {
+        CaseModel model(case_dir);
+        // 1. Image: the volume and the 8 fiducials of the tube, found within 0.3 mm of the truth.
+        model.loadImage(phantomDir() / "dicom");
+        const auto& img = *model.image();
+        ASSERT_EQ(img.fiducials_mm.size(), 8u);
+        ASSERT_TRUE(img.truth.has_value());
+        for (std::size_t k = 0; k < 8; ++k) EXPECT_LT((img.fiducials_mm[k] - img.truth->fiducials_mm[k]).norm(), 0.3) << k;
+        model.completeLoadImage();
+        // 2. Plan at the 46 site, with the nerve finding from the traced canal.
+        const auto s = model.suggestedPlan("GBL-3.3x8");
+        ASSERT_TRUE(s.has_value());
+        const auto& plan = model.setPlan("GBL-3.3x8", s->first, s->second);
+        EXPECT_NEAR((plan.apex_mm - plan.entry_mm).norm(), 8.0, 1e-6);
+        bool nerve = false;
+        for (const auto& f : plan.findings) nerve = nerve || f.name == "nerve_distance";
+        EXPECT_TRUE(nerve);
+        model.completePlan();
+        // 3. Pivot: progress reaches ready, and the calibrated tip is the tool's true tip.
+        qa->pivot();
+        waitFrames(tracking, 3);
+        tracking.startRecording();
+        waitFrames(tracking, 150);
+        const auto poses = tracking.stopRecording().instrument_poses;
+        const auto progress = CaseModel::pivotProgress(poses);
+        EXPECT_TRUE(progress.ready) << progress.samples << " samples, " << progress.spread_deg << " deg";
+        const auto outcome = model.calibratePivot(poses, tool(site, "handpiece"));
+        EXPECT_LT((outcome.instrument.tip_mm - *tool(site, "handpiece").tip).norm(), 0.3);
+        model.completeCalibration();
+        // 4. Registration: touch every fiducial (0.05 mm off); FRE small, one point redone.
+        for (std::size_t k = 0; k < 8; ++k) {
+            qa->touch(img.truth->fiducials_mm[k], 0.05, static_cast<unsigned>(k + 1));
+            waitFrames(tracking, 3);
+            tracking.startRecording();
+            waitFrames(tracking, 10);
+            model.touchFiducial(k, tracking.stopRecording().instrument_in_reference);
+        }
+        ASSERT_TRUE(model.registration().result.has_value());
+        EXPECT_LT(model.registration().result->fre_rms_mm, 0.3);
+        // Redo F3 from 2 mm off: its FRE grows; redo it right: it shrinks again.
+        qa->touch(img.truth->fiducials_mm[2], 2.0, 77);
+        waitFrames(tracking, 3);
+        tracking.startRecording();
+        waitFrames(tracking, 10);
+        model.touchFiducial(2, tracking.stopRecording().instrument_in_reference);
+        const double bad = model.registration().fre_mm[2];
+        EXPECT_GT(bad, 0.5);
+        qa->touch(img.truth->fiducials_mm[2], 0.05, 3);
+        waitFrames(tracking, 3);
+        tracking.startRecording();
+        waitFrames(tracking, 10);
+        model.touchFiducial(2, tracking.stopRecording().instrument_in_reference);
+        EXPECT_LT(model.registration().fre_mm[2], 0.3);
+        // The registration recovers the QA mounting of the jaw on the template (image -> reference).
+        const Eigen::Isometry3d ref_to_image(model.referenceToImage()->matrix());
+        const Eigen::Isometry3d err = ref_to_image * qa->imageToReference();
+        EXPECT_LT((err * plan.apex_mm - plan.apex_mm).norm(), 0.4);
+        model.completeRegistration();
+        // 5. Navigate while the QA hand drills 0.8 mm off and 3 degrees tilted.
+        tracking.setNavigator(model.makeNavigator("handpiece", "reference", &tracking.session().events()));
+        qa->hover(plan.entry_mm, plan.apex_mm);
+        waitFrames(tracking, 10);
+        auto snap = tracking.snapshot();
+        ASSERT_TRUE(snap.navigation.has_value());
+        EXPECT_EQ(snap.navigation->state, navigation::GuidanceState::VALID) << snap.navigation->reason;
+        ASSERT_TRUE(snap.navigation->guidance.has_value());
+        EXPECT_NEAR(snap.navigation->guidance->depth_mm, -5.0, 0.4);
+        const auto truth = qa->drill(plan.entry_mm, plan.apex_mm, 0.8, 3.0, 0.0, 8.0);
+        waitFrames(tracking, 130);  // down 8 mm and back up at 8 mm/s
+        tracking.setNavigator(nullptr);
+        model.completeNavigation(tracking.drilledPath());
+        EXPECT_GT(model.drilledPath().size(), 50u);
+        // 6. Verify: the report matches the simulated truth.
+        const auto& v = model.verify();
+        const auto expected = deviation::computeDeviation(plan.entry_mm, plan.apex_mm, truth.entry_mm, truth.apex_mm);
+        EXPECT_NEAR(expected.entry_mm, 0.8, 1e-9);
+        EXPECT_NEAR(v.deviation.entry_mm, expected.entry_mm, 0.35);
+        EXPECT_NEAR(v.deviation.exit_mm, expected.exit_mm, 0.45);
+        EXPECT_NEAR(v.deviation.angle_deg, expected.angle_deg, 0.6);
+        model.completeVerify();
+        for (auto step : navigation::kAllSteps) EXPECT_TRUE(model.workflow().done(step)) << navigation::toString(step);
+    }
+    // Reopened: every step restored from the case folder.
+    CaseModel reopened(case_dir);
+    EXPECT_TRUE(reopened.restore().empty());
+    ASSERT_TRUE(reopened.plan().has_value());
+    EXPECT_EQ(reopened.plan()->implant.id, "GBL-3.3x8");
+    ASSERT_TRUE(reopened.instrument().has_value());
+    ASSERT_TRUE(reopened.registration().result.has_value());
+    ASSERT_TRUE(reopened.verification().has_value());
+    EXPECT_GT(reopened.verification()->deviation.entry_mm, 0.4);
+}
+
+TEST(Panoramic, TheFittedArchFollowsTheTeethAndTheReformatShowsThem) {
+    phantom::PhantomOptions o;
+    o.voxel_mm = 0.5;
+    const auto ph = phantom::generateJawPhantom(o);
+    const auto arch = fitArch(ph.volume);
+    ASSERT_TRUE(arch.has_value());
+    EXPECT_GT(arch->a, 0.0);  // opens posteriorly (+y in LPS)
+    const auto pano = makePanoramic(ph.volume, *arch);
+    EXPECT_GT(pano.width, 100);
+    EXPECT_GT(pano.height, 50);
+    for (const auto& t : ph.truth.teeth) {
+        const Eigen::Vector3d at = pano.locate(t.crown_mm);
+        EXPECT_LT(at.z(), 3.0) << "tooth " << t.fdi << " is " << at.z() << " mm off the arch";
+        // The crown is dense in the reformat, 2 mm below its occlusal end.
+        const auto u = static_cast<std::size_t>(at.x());
+        const auto v = static_cast<std::size_t>(std::max(0.0, at.y() + 2.0 / pano.pixel_mm));
+        EXPECT_GT(pano.hu[v * static_cast<std::size_t>(pano.width) + u], 300) << "tooth " << t.fdi;
+    }
+}
