@@ -51,6 +51,16 @@ public:
         return set;
     }
 
+    std::vector<trident::CameraStatistics> statistics() const override {
+        std::vector<trident::CameraStatistics> out;
+        if (!rig_) return out;
+        for (const auto& c : rig_->statistics().cameras) {
+            out.push_back({c.name, c.state, c.frames_received, c.frames_delivered, c.frames_dropped, c.frames_missed,
+                           c.reconnects, c.latency_ms_mean, c.latency_ms_max, c.skew_ms_mean, c.skew_ms_max});
+        }
+        return out;
+    }
+
     // The rig's statistics as one JSON object (trident/genicam/statistics.hpp, toJson).
     std::string statisticsJson() const { return rig_ ? trident::genicam::toJson(rig_->statistics()) : "{}"; }
 

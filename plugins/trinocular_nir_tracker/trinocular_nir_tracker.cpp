@@ -32,6 +32,9 @@ public:
 
     bool needsFrameSource() const override { return true; }
     void attachFrameSource(std::shared_ptr<trident::FrameSource> source) override { source_ = std::move(source); }
+    std::vector<trident::CameraStatistics> cameraStatistics() const override {
+        return source_ ? source_->statistics() : std::vector<trident::CameraStatistics>{};
+    }
 
     void start() override {
         if (!pipeline_) throw trident::DeviceError("trinocular_nir_tracker: start() before configure()");

@@ -285,6 +285,16 @@ Runner addRunCommand(CLI::App& app) {
                     auto j = statusJson(elapsed(), monitor, opened.error);
                     if (guidance) j["guidance"] = guidanceJson(*guidance);
                     for (const auto& r : sinks) j["sinks"][r.plugin] = r.sink->statusLine();
+                    if (opened.tracker) {
+                        for (const auto& c : opened.tracker->cameraStatistics()) {
+                            j["camera_statistics"].push_back(
+                                {{"camera", c.camera}, {"state", c.state}, {"frames_received", c.frames_received},
+                                 {"frames_delivered", c.frames_delivered}, {"frames_dropped", c.frames_dropped},
+                                 {"frames_missed", c.frames_missed}, {"reconnects", c.reconnects},
+                                 {"latency_ms", {{"mean", c.latency_ms_mean}, {"max", c.latency_ms_max}}},
+                                 {"skew_ms", {{"mean", c.skew_ms_mean}, {"max", c.skew_ms_max}}}});
+                        }
+                    }
                     if (const auto rec = session.recordingStats()) {
                         j["recording"] = {{"delivered", rec->delivered}, {"written", rec->written},
                                           {"dropped", rec->dropped}, {"error", rec->error}};
@@ -296,6 +306,16 @@ Runner addRunCommand(CLI::App& app) {
                     for (const auto& r : sinks) {
                         const auto line = r.sink->statusLine();
                         if (!line.empty()) std::cout << "  " << r.plugin << ": " << line << std::endl;
+                    }
+                    if (opened.tracker) {
+                        for (const auto& c : opened.tracker->cameraStatistics()) {
+                            std::cout << std::fixed << std::setprecision(1) << "  camera " << c.camera << " " << c.state
+                                      << ": " << c.frames_delivered << " of " << c.frames_received << " frames delivered, "
+                                      << c.frames_dropped << " dropped, " << c.frames_missed << " missed, "
+                                      << c.reconnects << " reconnects, latency " << c.latency_ms_mean << "/"
+                                      << c.latency_ms_max << " ms, skew " << std::setprecision(2) << c.skew_ms_mean << "/"
+                                      << c.skew_ms_max << " ms" << std::endl;
+                        }
                     }
                     if (const auto rec = session.recordingStats()) {
                         std::cout << "  frame triplets: " << rec->written << " of " << rec->delivered << " written, "

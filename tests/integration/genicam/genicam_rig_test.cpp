@@ -312,6 +312,14 @@ TEST_F(GenicamRig, TracksTheSimulatedToolsFromFramesThatCameOverGigEVision) {
         EXPECT_LE(c["skew_ms"]["max"].get<double>(), 10.0) << c.dump();
     }
     std::cout << "[ stats    ] " << stats.dump() << "\n";
+    // The same figures reach the shell through the tracker (what `trident run` prints).
+    const auto shell = tracker_->cameraStatistics();
+    ASSERT_EQ(shell.size(), 3u);
+    for (const auto& c : shell) {
+        EXPECT_EQ(c.state, "streaming") << c.camera;
+        EXPECT_GE(c.frames_delivered, 60u) << c.camera;
+        EXPECT_LE(c.frames_delivered, c.frames_received) << c.camera;
+    }
 }
 
 TEST_F(GenicamRig, AKilledCameraIsReportedMissingAndPickedUpAgainWhenItReturns) {

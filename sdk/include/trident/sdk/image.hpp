@@ -38,6 +38,22 @@ struct FrameSet {
     std::map<std::string, CameraFrame> cameras;  // by camera name: "left", "middle", "right"
 };
 
+// What a camera of a frame source has delivered so far (for the shell's status output); sources that do
+// not count leave the list empty.
+struct CameraStatistics {
+    std::string camera;
+    std::string state;                  // e.g. "streaming", "reconnecting"
+    std::uint64_t frames_received = 0;  // complete frames from the camera
+    std::uint64_t frames_delivered = 0;  // handed out in a frame set
+    std::uint64_t frames_dropped = 0;    // lost by the camera or the link
+    std::uint64_t frames_missed = 0;     // no frame for a set that was closed
+    std::uint64_t reconnects = 0;
+    double latency_ms_mean = 0.0;  // frame time -> handed out
+    double latency_ms_max = 0.0;
+    double skew_ms_mean = 0.0;  // |frame time - the set's time|
+    double skew_ms_max = 0.0;
+};
+
 class FrameSource {
 public:
     virtual ~FrameSource() = default;
@@ -47,6 +63,8 @@ public:
     virtual void stop() = 0;
     // Waits up to `timeout` for the next synchronised set; nullopt on timeout or end of stream.
     virtual std::optional<FrameSet> grab(std::chrono::milliseconds timeout) = 0;
+    // Per-camera statistics; called from the shell's thread while grab() may run on another.
+    virtual std::vector<CameraStatistics> statistics() const { return {}; }
 };
 
 }  // namespace trident

@@ -49,6 +49,8 @@ public:
     // shell creates from the site's "frame_source" and attaches after configure(), before start().
     virtual bool needsFrameSource() const { return false; }
     virtual void attachFrameSource(std::shared_ptr<FrameSource> /*source*/) {}
+    // The attached frame source's per-camera statistics (FrameSource::statistics), if any.
+    virtual std::vector<CameraStatistics> cameraStatistics() const { return {}; }
 };
 
 }  // namespace trident

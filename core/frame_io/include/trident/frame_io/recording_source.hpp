@@ -36,6 +36,7 @@ public:
     // Stops the source, then writes what is queued before returning.
     void stop() override;
     std::optional<FrameSet> grab(std::chrono::milliseconds timeout) override;
+    std::vector<CameraStatistics> statistics() const override { return source_->statistics(); }
 
     RecordingStats stats() const;
     const std::filesystem::path& folder() const { return folder_; }
