@@ -12,7 +12,10 @@ bool g_counting = false;
 long g_allocations = 0;
 }  // namespace
 
-// Counting replacements of the global allocation functions (this test binary only).
+// Counting replacements of the global allocation functions (this test binary only). GCC pairs the inlined
+// malloc/free of these replacements with the new/delete expressions that call them and warns of a mismatch
+// that does not exist: every new and delete of this binary goes through this one malloc/free pair.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t size) {
     if (g_counting) ++g_allocations;
     if (void* p = std::malloc(size ? size : 1)) return p;
