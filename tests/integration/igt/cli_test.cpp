@@ -171,7 +171,12 @@ TEST(IgtCli, RunRecordsTheRawFrameTripletsAndTrackReadsThemBack) {
     for (const auto& e : std::filesystem::directory_iterator(dir.path() / "frames")) {
         if (e.path().string().ends_with("_middle.png")) ++written;
     }
-    ASSERT_GT(written, 5) << r.out;
+    // Every delivered set is on disk (rendering runs at a few Hz only under the sanitizers, so few sets).
+    ASSERT_GE(written, 2) << r.out;
+    EXPECT_NE(r.out.find("frame triplets recorded: " + std::to_string(written) + " of " + std::to_string(written) +
+                         " written, 0 dropped"),
+              std::string::npos)
+        << r.out;
 
     // The recording is an input of `trident track` like any folder of triplets.
     const auto tracked = runStdout("track --calibration " + calibration + " --frames " + (dir.path() / "frames").string() +
