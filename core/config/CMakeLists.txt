@@ -1,4 +1,4 @@
-add_library(trident_config SHARED src/json_reader.cpp src/tool_file.cpp)
+add_library(trident_config SHARED src/json_reader.cpp src/text_fields.cpp src/tool_file.cpp)
 add_library(Trident::config ALIAS trident_config)
 target_include_directories(trident_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(trident_config PUBLIC trident_sdk nlohmann_json::nlohmann_json)

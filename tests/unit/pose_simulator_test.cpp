@@ -2,25 +2,14 @@
 
 #include <cmath>
 
+#include "simulation_fixture.hpp"
 #include "trident/simulation/pose_simulator.hpp"
 
 using namespace trident;
 using namespace trident::simulation;
+using namespace trident::simulation::fixture;
 
 namespace {
-
-std::vector<ToolDefinition> tools() {
-    ToolDefinition probe;
-    probe.name = "probe";
-    probe.markers = {{0, 0, 0}, {50, 0, 0}, {0, 40, 0}};
-    probe.tip = Eigen::Vector3d(0, 0, -120);
-    ToolDefinition ref;
-    ref.name = "reference";
-    ref.markers = {{0, 0, 0}, {52, 0, 0}, {0, 71, 0}, {41, 58, 12}};
-    return {probe, ref};
-}
-
-PluginConfig params(const std::string& json) { return {json, "site.json", "/tracker/params", {}, {}}; }
 
 const char* kParams = R"({
   "rate_hz": 100, "realtime": false, "seed": 11,
@@ -33,7 +22,7 @@ const char* kParams = R"({
 
 std::string errorOf(const std::string& json) {
     try {
-        parsePoseSimulatorSettings(params(json), tools());
+        parsePoseSimulatorSettings(trackerParams(json), probeAndReference());
     } catch (const ConfigError& e) {
         return e.what();
     }
@@ -43,8 +32,8 @@ std::string errorOf(const std::string& json) {
 }  // namespace
 
 TEST(PoseSimulator, SameSeedSameFrames) {
-    const PoseSimulator a(parsePoseSimulatorSettings(params(kParams), tools()));
-    const PoseSimulator b(parsePoseSimulatorSettings(params(kParams), tools()));
+    const PoseSimulator a(parsePoseSimulatorSettings(trackerParams(kParams), probeAndReference()));
+    const PoseSimulator b(parsePoseSimulatorSettings(trackerParams(kParams), probeAndReference()));
     for (std::uint64_t i : {0u, 1u, 57u, 999u}) {
         const auto fa = a.frame(i), fb = b.frame(i);
         ASSERT_EQ(fa.tools.size(), 2u);
@@ -58,7 +47,7 @@ TEST(PoseSimulator, SameSeedSameFrames) {
 }
 
 TEST(PoseSimulator, NoiseAndDropoutsMatchTheirSettings) {
-    const PoseSimulator sim(parsePoseSimulatorSettings(params(kParams), tools()));
+    const PoseSimulator sim(parsePoseSimulatorSettings(trackerParams(kParams), probeAndReference()));
     const int n = 4000;
     int missing = 0, seen = 0;
     double sum_sq = 0.0;
@@ -86,7 +75,7 @@ TEST(PoseSimulator, NoiselessPivotHasItsTipOnThePivot) {
     std::string p = kParams;
     p.replace(p.find("\"position_mm\": 0.05"), 19, "\"position_mm\": 0.0");
     p.replace(p.find("\"rotation_deg\": 0.02"), 20, "\"rotation_deg\": 0.0");
-    const PoseSimulator sim(parsePoseSimulatorSettings(params(p), tools()));
+    const PoseSimulator sim(parsePoseSimulatorSettings(trackerParams(p), probeAndReference()));
     for (std::uint64_t i = 0; i < 300; ++i) {
         const auto f = sim.frame(i);
         if (!f.tools[0].pose) continue;

@@ -1,25 +1,14 @@
 #include <gtest/gtest.h>
 
+#include "simulation_fixture.hpp"
 #include "trident/simulation/pose_simulator.hpp"
 #include "trident/simulation/remote.hpp"
 
 using namespace trident;
 using namespace trident::simulation;
+using namespace trident::simulation::fixture;
 
 namespace {
-
-std::vector<ToolDefinition> remoteTools() {
-    ToolDefinition probe;
-    probe.name = "probe";
-    probe.markers = {{0, 0, 0}, {50, 0, 0}, {0, 40, 0}};
-    probe.tip = Eigen::Vector3d(0, 0, -120);
-    ToolDefinition ref;
-    ref.name = "reference";
-    ref.markers = {{0, 0, 0}, {52, 0, 0}, {0, 71, 0}, {41, 58, 12}};
-    return {probe, ref};
-}
-
-PluginConfig remoteParams(const std::string& json) { return {json, "site.json", "/tracker/params", {}, {}}; }
 
 std::string remoteSite(const std::string& channel) {
     return R"({"rate_hz": 100, "realtime": false, "noise": {"position_mm": 0, "rotation_deg": 0}, "remote": ")" +
@@ -31,14 +20,14 @@ std::string remoteSite(const std::string& channel) {
 }  // namespace
 
 TEST(RemoteMotion, HoldsItsInitialPoseUntilSomethingIsPlayed) {
-    PoseSimulator sim(parsePoseSimulatorSettings(remoteParams(remoteSite("t-initial")), remoteTools()));
+    PoseSimulator sim(parsePoseSimulatorSettings(trackerParams(remoteSite("t-initial")), probeAndReference()));
     for (std::uint64_t i : {0u, 10u, 500u}) {
         EXPECT_LT((sim.truth("probe", i).translation() - Eigen::Vector3d(1, 2, 900)).norm(), 1e-12);
     }
 }
 
 TEST(RemoteMotion, APlayedMotionStartsAtTheNextPoseAndCanBeCleared) {
-    PoseSimulator sim(parsePoseSimulatorSettings(remoteParams(remoteSite("t-play")), remoteTools()));
+    PoseSimulator sim(parsePoseSimulatorSettings(trackerParams(remoteSite("t-play")), probeAndReference()));
     auto channel = remoteChannel("t-play");
     EXPECT_EQ(sim.settings().remote, channel);
     const Eigen::Vector3d entry(0, 0, 880), dir(0, 0, 1), tip(0, 0, -120);
@@ -54,7 +43,7 @@ TEST(RemoteMotion, APlayedMotionStartsAtTheNextPoseAndCanBeCleared) {
 }
 
 TEST(RemoteMotion, BlockedCamerasAreReportedAndLeftOutOfThePoses) {
-    PoseSimulator sim(parsePoseSimulatorSettings(remoteParams(remoteSite("t-block")), remoteTools()));
+    PoseSimulator sim(parsePoseSimulatorSettings(trackerParams(remoteSite("t-block")), probeAndReference()));
     auto channel = remoteChannel("t-block");
     auto f = sim.frame(1);
     EXPECT_EQ(f.cameras.at("right"), CameraStatus::OK);
@@ -87,7 +76,7 @@ TEST(RemoteMotion, ARemoteMotionWithoutAChannelIsRefusedNamingTheField) {
       {"tool": "probe", "type": "remote", "position": [1, 2, 900]},
       {"tool": "reference", "type": "static", "position": [40, 80, 880]}]})";
     try {
-        parsePoseSimulatorSettings(remoteParams(json), remoteTools());
+        parsePoseSimulatorSettings(trackerParams(json), probeAndReference());
         FAIL() << "expected a ConfigError";
     } catch (const ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("/motions/0/type"), std::string::npos) << e.what();

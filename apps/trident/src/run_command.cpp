@@ -56,16 +56,13 @@ struct CaseNavigation {
     std::map<navigation::GuidanceState, long> frames;
 };
 
+// The logged frame with its guidance numbers flattened, and left out while the guidance is INVALID.
 nlohmann::json guidanceJson(const navigation::NavigationFrame& f) {
-    nlohmann::json j{{"state", navigation::toString(f.state)}, {"reason", f.reason}, {"alarms", nlohmann::json::array()}};
-    for (const auto& a : f.alarms) j["alarms"].push_back(a.name);
-    if (f.guidance && f.state != navigation::GuidanceState::INVALID) {
-        const auto& g = *f.guidance;
-        j["entry_distance_mm"] = g.entry_distance_mm;
-        j["lateral_mm"] = g.lateral_mm;
-        j["angle_deg"] = g.angle_deg;
-        j["depth_mm"] = g.depth_mm;
-        j["depth_to_apex_mm"] = g.depth_to_apex_mm;
+    nlohmann::json j = navigation::toJson(f);
+    const nlohmann::json g = j["guidance"];
+    j.erase("guidance");
+    if (!g.is_null() && f.state != navigation::GuidanceState::INVALID) {
+        for (const char* k : {"entry_distance_mm", "lateral_mm", "angle_deg", "depth_mm", "depth_to_apex_mm"}) j[k] = g[k];
     }
     return j;
 }

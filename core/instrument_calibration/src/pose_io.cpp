@@ -2,74 +2,27 @@
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <optional>
 #include <sstream>
 #include <string_view>
 
+#include "trident/config/text_fields.hpp"
 #include "trident/sdk/errors.hpp"
 
 namespace trident::instrument_calibration {
 namespace {
 
+using config::parseNumber;
+using config::quoted;
+using config::splitComma;
+using config::splitWhitespace;
+
 std::string format(double v) {
     std::ostringstream s;
     s << v;
     return s.str();
-}
-
-std::string_view trim(std::string_view s) {
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-    return s;
-}
-
-// Drops a '#' comment and surrounding white space (including the '\r' of CRLF files).
-std::string_view content(std::string_view line) {
-    if (const auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
-    return trim(line);
-}
-
-// A whole token as a double (accepts "nan" and "inf" so that they are reported as such).
-std::optional<double> parseNumber(std::string_view token) {
-    token = trim(token);
-    if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-    if (token.empty()) return std::nullopt;
-    double v = 0.0;
-    const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
-    if (ec != std::errc() || end != token.data() + token.size()) return std::nullopt;
-    return v;
-}
-
-std::string quoted(std::string_view token) {
-    std::string t(token.substr(0, 40));
-    return "'" + t + (token.size() > 40 ? "...'" : "'");
-}
-
-std::vector<std::string_view> splitWhitespace(std::string_view s) {
-    std::vector<std::string_view> out;
-    std::size_t i = 0;
-    while (i < s.size()) {
-        while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-        const std::size_t b = i;
-        while (i < s.size() && !std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-        if (i > b) out.push_back(s.substr(b, i - b));
-    }
-    return out;
-}
-
-std::vector<std::string_view> splitComma(std::string_view s) {
-    std::vector<std::string_view> out;
-    std::size_t b = 0;
-    for (std::size_t i = 0; i <= s.size(); ++i) {
-        if (i == s.size() || s[i] == ',') {
-            out.push_back(trim(s.substr(b, i - b)));
-            b = i + 1;
-        }
-    }
-    return out;
 }
 
 std::string readText(const std::filesystem::path& path) {
@@ -168,7 +121,7 @@ PoseSample readPoseTextFile(const std::filesystem::path& path, const PoseReadOpt
     std::size_t first_line = 0, last_line = 0;
     for (std::size_t n = 0; n < all.size(); ++n) {
         const std::string where = file + ":" + std::to_string(n + 1);
-        const auto tokens = splitWhitespace(content(all[n]));
+        const auto tokens = splitWhitespace(config::withoutComment(all[n]));
         if (tokens.empty()) continue;
         if (rows == 4) {
             throw ConfigError(where, "expected a single 4x4 pose (4 rows of 4 numbers), found a fifth row");
@@ -237,7 +190,7 @@ std::vector<PoseSample> readPoseCsv(const std::filesystem::path& path, const Pos
     bool first = true;
     for (std::size_t n = 0; n < all.size(); ++n) {
         const std::string where = file + ":" + std::to_string(n + 1);
-        const std::string_view line = content(all[n]);
+        const std::string_view line = config::withoutComment(all[n]);
         if (line.empty()) continue;
         const auto fields = splitComma(line);
         std::vector<std::optional<double>> values;

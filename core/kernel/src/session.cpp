@@ -4,6 +4,34 @@
 
 namespace trident::kernel {
 
+namespace {
+
+struct OpenFailure {
+    std::string error;
+    bool bad_config = false;
+};
+
+// Runs `open` and turns what a plugin can throw into one message naming the plugin and the step.
+template <typename Open>
+std::optional<OpenFailure> tryOpen(const std::string& kind, const std::string& plugin, const std::string& step,
+                                   Open&& open) {
+    const std::string who = kind + " plugin '" + plugin + "'";
+    try {
+        open();
+        return std::nullopt;
+    } catch (const ConfigError& e) {
+        return OpenFailure{who + " rejected its configuration: " + e.what(), true};
+    } catch (const PluginError& e) {
+        return OpenFailure{e.what(), false};
+    } catch (const std::exception& e) {
+        return OpenFailure{who + " failed " + step + ": " + e.what(), false};
+    } catch (...) {
+        return OpenFailure{who + " threw a non-standard exception", false};
+    }
+}
+
+}  // namespace
+
 Session::Session(SiteConfig site) : site_(std::move(site)) {
     std::vector<std::filesystem::path> dirs{bundledPluginDir()};
     dirs.insert(dirs.end(), site_.plugin_dirs.begin(), site_.plugin_dirs.end());
@@ -43,7 +71,7 @@ TrackerOpenResult Session::openTracker() {
         return result;
     }
     const auto& spec = *site_.tracker;
-    try {
+    const auto failure = tryOpen("tracker", spec.plugin, "while being configured", [&] {
         auto tracker = registry_.createTracker(spec.plugin);
         tracker->configure(spec.config, site_.tools);
         if (tracker->needsFrameSource()) {
@@ -66,15 +94,10 @@ TrackerOpenResult Session::openTracker() {
             tracker->attachFrameSource(std::move(source));
         }
         result.tracker = std::move(tracker);
-    } catch (const ConfigError& e) {
-        result.error = "tracker plugin '" + spec.plugin + "' rejected its configuration: " + e.what();
-        result.bad_config = true;
-    } catch (const PluginError& e) {
-        result.error = e.what();
-    } catch (const std::exception& e) {
-        result.error = "tracker plugin '" + spec.plugin + "' failed while being configured: " + e.what();
-    } catch (...) {
-        result.error = "tracker plugin '" + spec.plugin + "' threw a non-standard exception";
+    });
+    if (failure) {
+        result.error = failure->error;
+        result.bad_config = failure->bad_config;
     }
     if (!result.tracker) bus_.publish({"plugin", spec.plugin, Severity::Alarm, result.error, now()});
     return result;
@@ -84,20 +107,14 @@ std::vector<SinkOpenResult> Session::openSinks() {
     std::vector<SinkOpenResult> results;
     for (const auto& spec : site_.sinks) {
         SinkOpenResult r{spec.plugin, nullptr, {}, false};
-        try {
-            auto sink = registry_.createTrackingSink(spec.plugin);
-            sink->configure(spec.config, site_.tools);
-            sink->start();
-            r.sink = std::move(sink);
-        } catch (const ConfigError& e) {
-            r.error = "sink plugin '" + spec.plugin + "' rejected its configuration: " + e.what();
-            r.bad_config = true;
-        } catch (const PluginError& e) {
-            r.error = e.what();
-        } catch (const std::exception& e) {
-            r.error = "sink plugin '" + spec.plugin + "' failed to start: " + e.what();
-        } catch (...) {
-            r.error = "sink plugin '" + spec.plugin + "' threw a non-standard exception";
+        if (const auto failure = tryOpen("sink", spec.plugin, "to start", [&] {
+                auto sink = registry_.createTrackingSink(spec.plugin);
+                sink->configure(spec.config, site_.tools);
+                sink->start();
+                r.sink = std::move(sink);
+            })) {
+            r.error = failure->error;
+            r.bad_config = failure->bad_config;
         }
         if (r.sink) {
             bus_.publish({"plugin", spec.plugin, Severity::Info, "sink '" + spec.plugin + "' started", now()});
