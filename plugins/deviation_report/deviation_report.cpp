@@ -1,7 +1,8 @@
 // deviation_report: core/deviation as a Reporter (entry / exit / angle deviation, paper Fig. 9c and
-// Table 1; report.json, report.csv and a self-contained report.html).
+// Table 1; report.json, report.csv and a self-contained report.html with VTK or SVG plots).
 #include "trident/config/json_reader.hpp"
 #include "trident/deviation/report.hpp"
+#include "trident/report_render/report_render.hpp"
 #include "trident/sdk/sdk.hpp"
 
 namespace {
@@ -11,8 +12,11 @@ public:
     void configure(const trident::PluginConfig& config) override {
         const auto json = trident::config::parseJson(config.params_json, config.where());
         const trident::config::JsonReader root(json, config.source, config.pointer);
-        root.expectObject({"parameters"});
+        root.expectObject({"parameters", "plots"});
         parameters_ = root.has("parameters") ? root.child("parameters").node() : nlohmann::json::object();
+        // "plots": "auto" (VTK, else SVG with the reason), "vtk" or "svg"; as `trident report --plots`.
+        if (root.has("plots"))
+            plot_mode_ = trident::report_render::parsePlotMode(root.requiredString("plots"), root.where("plots"));
     }
 
     std::vector<trident::TrialDeviation> report(const std::vector<trident::Trial>& trials,
@@ -26,18 +30,23 @@ public:
             try {
                 records.push_back(dv::makeTrialRecord(label, t.plan.entry_mm, t.plan.apex_mm, t.actual_entry_mm,
                                                       t.actual_apex_mm));
+                records.back().implant_diameter_mm = t.plan.implant.diameter_mm;
             } catch (const trident::ConfigError& e) {
                 throw trident::ConfigError("trial " + std::to_string(i) + " (" + label + ")", e.what());
             }
             const auto& d = records.back().deviation;
             out.push_back({label, d.entry_mm, d.exit_mm, d.angle_deg, d.depth_mm});
         }
-        dv::writeReport(records, out_dir, parameters_);
+        trident::report_render::RenderOptions render;
+        render.mode = plot_mode_;
+        const auto plots = records.empty() ? dv::ReportPlots{} : trident::report_render::renderPlots(records, render);
+        dv::writeReport(records, out_dir, parameters_, {}, plots);
         return out;
     }
 
 private:
     nlohmann::json parameters_ = nlohmann::json::object();
+    trident::report_render::PlotMode plot_mode_ = trident::report_render::PlotMode::Auto;
 };
 
 trident::PluginDescriptor describe() {

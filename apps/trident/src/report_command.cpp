@@ -1,17 +1,18 @@
-// trident report --plan P.json --actual A.json --out DIR [--label L] [--json]
-// trident report --trials T.json --out DIR [--json]
+// trident report --plan P.json --actual A.json --out DIR [--label L] [--plots auto|vtk|svg] [--json]
+// trident report --trials T.json --out DIR [--plots auto|vtk|svg] [--json]
 #include <cstdio>
 #include <iostream>
 
 #include "commands.hpp"
 #include "trident/deviation/input.hpp"
 #include "trident/deviation/report.hpp"
+#include "trident/report_render/report_render.hpp"
 
 namespace trident::cli {
 
 Runner addReportCommand(CLI::App& app) {
     struct Options {
-        std::string plan, actual, trials, out, label;
+        std::string plan, actual, trials, out, label, plots = "auto";
         bool json = false;
     };
     auto opt = std::make_shared<Options>();
@@ -20,12 +21,16 @@ Runner addReportCommand(CLI::App& app) {
         "The actual file gives {\"entry\": [x,y,z], \"apex\": [x,y,z]}, {\"borehole_points\": [[x,y,z], ...]} or "
         "{\"tip_path\": [[x,y,z], ...]} (points are fitted by PCA). The trials file gives {\"trials\": [{\"label\", "
         "\"plan\": {...} or a plan file, \"actual\": {...} or a file}], \"parameters\": {...}}. Writes "
-        "DIR/report.json, report.csv and report.html (self-contained).");
+        "DIR/report.json, report.csv and report.html (self-contained). --plots auto renders the plots with VTK "
+        "(off-screen, on DISPLAY or a private Xvfb when there is none) and falls back to SVG with the reason; "
+        "report.json's \"plots\" and the page say which renderer drew them.");
     auto* plan = cmd->add_option("--plan", opt->plan, "Plan JSON (entry_mm / apex_mm, image frame)");
     auto* actual = cmd->add_option("--actual", opt->actual, "Actual axis JSON: endpoints, borehole points or tip path");
     auto* trials = cmd->add_option("--trials", opt->trials, "Series file of trials");
     cmd->add_option("--label", opt->label, "Trial label (with --plan / --actual)")->needs(plan);
     cmd->add_option("--out", opt->out, "Output folder")->required();
+    cmd->add_option("--plots", opt->plots, "Plot renderer: auto (VTK, else SVG), vtk (VTK or fail) or svg")
+        ->check(CLI::IsMember({"auto", "vtk", "svg"}));
     cmd->add_flag("--json", opt->json, "report.json's content on stdout");
     plan->needs(actual);
     actual->needs(plan);
@@ -48,9 +53,12 @@ Runner addReportCommand(CLI::App& app) {
             series.trials.push_back(dv::makeTrialRecord(label, plan_axis, actual_axis));
             series.parameters = {{"plan", opt->plan}, {"actual", opt->actual}};
         }
-        dv::writeReport(series.trials, opt->out, series.parameters);
+        report_render::RenderOptions render;
+        render.mode = report_render::parsePlotMode(opt->plots, "--plots");
+        const auto plots = report_render::renderPlots(series.trials, render);
+        dv::writeReport(series.trials, opt->out, series.parameters, {}, plots);
         if (opt->json) {
-            std::cout << dv::reportJson(series.trials, series.parameters).dump(2) << "\n";
+            std::cout << dv::reportJson(series.trials, series.parameters, plots).dump(2) << "\n";
             return kOk;
         }
         std::printf("%-16s %10s %10s %10s %10s\n", "trial", "entry mm", "exit mm", "angle deg", "depth mm");
@@ -71,8 +79,11 @@ Runner addReportCommand(CLI::App& app) {
                         s.depth.max);
         }
         const std::filesystem::path out(opt->out);
+        std::cout << "plots: " << plots.renderer << " (" << plots.reason << ")\n";
         std::cout << "wrote " << (out / "report.json").string() << ", " << (out / "report.csv").string() << ", "
-                  << (out / "report.html").string() << "\n";
+                  << (out / "report.html").string();
+        for (const auto& f : plots.figures) std::cout << ", " << (out / f.file).string();
+        std::cout << "\n";
         std::cout.flush();
         return kOk;
     };

@@ -37,6 +37,10 @@ PlanAxis planAxisFromJson(const JsonReader& node) {
     plan.apex = pointOf(node, "apex_mm", "apex");
     if ((plan.apex - plan.entry).norm() < 1e-6)
         node.fail(node.has("apex_mm") ? "apex_mm" : "apex", "the planned apex coincides with the planned entry");
+    if (node.has("implant") && node.node().at("implant").is_object()) {
+        const auto implant = node.child("implant");
+        if (implant.has("diameter_mm")) plan.implant_diameter_mm = implant.requiredNumber("diameter_mm", 0.1, 20.0);
+    }
     return plan;
 }
 
@@ -82,6 +86,7 @@ TrialRecord makeTrialRecord(std::string label, const PlanAxis& plan, const Actua
     auto r = makeTrialRecord(std::move(label), plan.entry, plan.apex, actual.entry, actual.apex);
     r.points = actual.points;
     r.fit = actual.fit;
+    r.implant_diameter_mm = plan.implant_diameter_mm;
     return r;
 }
 

@@ -85,6 +85,30 @@ std::string escapeXml(const std::string& text) {
     return out;
 }
 
+std::string base64(std::string_view bytes) {
+    static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    out.reserve((bytes.size() + 2) / 3 * 4);
+    std::size_t i = 0;
+    for (; i + 2 < bytes.size(); i += 3) {
+        const auto a = static_cast<unsigned char>(bytes[i]), b = static_cast<unsigned char>(bytes[i + 1]),
+                   c = static_cast<unsigned char>(bytes[i + 2]);
+        out += kAlphabet[a >> 2];
+        out += kAlphabet[((a & 0x03) << 4) | (b >> 4)];
+        out += kAlphabet[((b & 0x0f) << 2) | (c >> 6)];
+        out += kAlphabet[c & 0x3f];
+    }
+    if (i < bytes.size()) {
+        const auto a = static_cast<unsigned char>(bytes[i]);
+        const auto b = i + 1 < bytes.size() ? static_cast<unsigned char>(bytes[i + 1]) : 0u;
+        out += kAlphabet[a >> 2];
+        out += kAlphabet[((a & 0x03) << 4) | (b >> 4)];
+        out += i + 1 < bytes.size() ? kAlphabet[(b & 0x0f) << 2] : '=';
+        out += '=';
+    }
+    return out;
+}
+
 HtmlReport::HtmlReport(std::string title) : title_(std::move(title)) {}
 
 void HtmlReport::addHeading(const std::string& text) { body_ += "<h2>" + escapeXml(text) + "</h2>\n"; }
@@ -108,6 +132,11 @@ void HtmlReport::addSvg(const std::string& caption, const std::string& svg) {
     body_ += "<figure>\n" + svg + "\n<figcaption>" + escapeXml(caption) + "</figcaption>\n</figure>\n";
 }
 
+void HtmlReport::addPng(const std::string& caption, const std::string& png, const std::string& alt) {
+    body_ += "<figure>\n<img alt=\"" + escapeXml(alt) + "\" src=\"data:image/png;base64," + base64(png) +
+             "\">\n<figcaption>" + escapeXml(caption) + "</figcaption>\n</figure>\n";
+}
+
 void HtmlReport::addRawHtml(const std::string& html) { body_ += html + "\n"; }
 
 std::string HtmlReport::str() const {
@@ -119,14 +148,15 @@ std::string HtmlReport::str() const {
            "th,td{border:1px solid #bbb;padding:3px 8px;text-align:right}\n"
            "th:first-child,td:first-child{text-align:left}\n"
            "thead{background:#eee}\n"
-           "figure{margin:16px 0}\nfigcaption{font-size:90%;color:#444}\n"
+           "figure{margin:16px 0}\nfigcaption{font-size:90%;color:#444}\nimg{max-width:100%;height:auto}\n"
            "</style>\n</head>\n<body>\n<h1>" +
            escapeXml(title_) + "</h1>\n" + body_ + "</body>\n</html>\n";
 }
 
 void HtmlReport::write(const std::filesystem::path& file) const { writeText(file, str()); }
 
-nlohmann::json reportJson(const std::vector<TrialRecord>& trials, const nlohmann::json& parameters) {
+nlohmann::json reportJson(const std::vector<TrialRecord>& trials, const nlohmann::json& parameters,
+                          const ReportPlots& plots) {
     nlohmann::json j;
     j["trials"] = nlohmann::json::array();
     for (const auto& t : trials) {
@@ -169,6 +199,9 @@ nlohmann::json reportJson(const std::vector<TrialRecord>& trials, const nlohmann
                                   {"angle_std", numberOrNull(r.angle_std)},
                                   {"note", r.note}});
     }
+    nlohmann::json files = nlohmann::json::array();
+    for (const auto& f : plots.figures) files.push_back(f.file);
+    j["plots"] = {{"renderer", plots.renderer}, {"reason", plots.reason}, {"files", files}};
     return j;
 }
 
@@ -197,7 +230,7 @@ std::string reportCsv(const std::vector<TrialRecord>& trials) {
 }
 
 HtmlReport reportHtml(const std::vector<TrialRecord>& trials, const nlohmann::json& parameters,
-                      const std::string& title) {
+                      const std::string& title, const ReportPlots& plots) {
     HtmlReport html(title);
     const auto s = summaryOf(trials);
     html.addParagraph(
@@ -243,13 +276,20 @@ HtmlReport reportHtml(const std::vector<TrialRecord>& trials, const nlohmann::js
     html.addTable("Beside published figures (paper Tables 1-2, BRIEF section 7)",
                   {"Source", "Entry (mm)", "Exit (mm)", "Angle (degree)", "Note"}, ref);
 
-    html.addSvg("Per-trial deviations; dashed black: this series' mean, dotted grey: the paper's mean (Table 1).",
-                deviationBarChartSvg(trials));
-    html.addSvg("Plan vs actual: planned axes (red), actual axes (blue) and measured points (green), in the image "
-                "frame (LPS, mm). Orthographic views; the scale bar holds in each view's plane.",
-                planVsActualSvg(trials));
-    html.addSvg("Entry (red) and apex (blue) offsets across the planned axis, each trial in its plan's frame.",
-                lateralTargetSvg(trials));
+    html.addParagraph("Plots: " + std::string(plots.renderer == "vtk" ? "VTK, rendered off-screen to PNG"
+                                                                      : "built-in SVG") +
+                      " (renderer \"" + plots.renderer + "\"; " + plots.reason + ").");
+    if (!plots.figures.empty()) {
+        for (const auto& f : plots.figures) html.addPng(f.caption, f.png, f.caption);
+    } else {
+        html.addSvg("Per-trial deviations; dashed black: this series' mean, dotted grey: the paper's mean (Table 1).",
+                    deviationBarChartSvg(trials));
+        html.addSvg("Plan vs actual: planned axes (red), actual axes (blue) and measured points (green), in the "
+                    "image frame (LPS, mm). Orthographic views; the scale bar holds in each view's plane.",
+                    planVsActualSvg(trials));
+        html.addSvg("Entry (red) and apex (blue) offsets across the planned axis, each trial in its plan's frame.",
+                    lateralTargetSvg(trials));
+    }
 
     std::vector<std::vector<std::string>> pts;
     for (const auto& t : trials) {
@@ -280,14 +320,25 @@ void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::
 
 void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
                  const nlohmann::json& parameters, const std::function<void(HtmlReport&)>& extend) {
+    writeReport(trials, out_dir, parameters, extend, {});
+}
+
+void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
+                 const nlohmann::json& parameters, const std::function<void(HtmlReport&)>& extend,
+                 const ReportPlots& plots) {
     if (trials.empty()) throw ConfigError("", "report: no trials to report");
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
     if (ec || !std::filesystem::is_directory(out_dir))
         throw Error(out_dir.string() + ": cannot create the report folder" + (ec ? " (" + ec.message() + ")" : ""));
-    writeText(out_dir / "report.json", reportJson(trials, parameters).dump(2) + "\n");
+    for (const auto& f : plots.figures) {
+        if (f.file.empty() || std::filesystem::path(f.file).filename() != f.file)
+            throw Error("report: figure file name \"" + f.file + "\" is not a plain file name");
+        writeText(out_dir / f.file, f.png);
+    }
+    writeText(out_dir / "report.json", reportJson(trials, parameters, plots).dump(2) + "\n");
     writeText(out_dir / "report.csv", reportCsv(trials));
-    auto html = reportHtml(trials, parameters);
+    auto html = reportHtml(trials, parameters, "Trident deviation report", plots);
     if (extend) extend(html);
     html.write(out_dir / "report.html");
 }

@@ -42,6 +42,33 @@ std::string slurp(const fs::path& p) {
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
+std::size_t count(const std::string& s, const std::string& part) {
+    std::size_t n = 0;
+    for (auto p = s.find(part); p != std::string::npos; p = s.find(part, p + 1)) ++n;
+    return n;
+}
+
+// The page loads nothing: every src= is an inline data: URI, no links, no remote URLs.
+void expectSelfContained(const std::string& html) {
+    EXPECT_FALSE(contains(html, "http"));
+    EXPECT_FALSE(contains(html, "href"));
+    EXPECT_FALSE(contains(html, "url("));
+    EXPECT_EQ(count(html, "src="), count(html, "src=\"data:image/png;base64,"));
+}
+
+// trident with a changed environment (`env_args` for env(1), e.g. "-u DISPLAY PATH=/x"); stdout and stderr.
+trident::test::Result runWithEnv(const std::string& env_args, const std::string& args) {
+    const std::string cmd = "/usr/bin/env " + env_args + " " + std::string(TRIDENT_BIN) + " " + args + " 2>&1";
+    trident::test::Result r;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return r;
+    char buf[4096];
+    while (std::size_t n = fread(buf, 1, sizeof buf, p)) r.out.append(buf, n);
+    const int status = pclose(p);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
 }  // namespace
 
 TEST(ReportCli, Help) {
@@ -77,8 +104,14 @@ TEST(ReportCli, SingleTrialFromBoreholePoints) {
     for (const char* f : {"report.json", "report.csv", "report.html"}) EXPECT_TRUE(fs::exists(out / f)) << f;
     EXPECT_EQ(nlohmann::json::parse(slurp(out / "report.json")), j);
     const auto html = slurp(out / "report.html");
-    EXPECT_FALSE(contains(html, "http"));
-    EXPECT_FALSE(contains(html, "src="));
+    expectSelfContained(html);
+    // Default --plots auto: VTK on a private Xvfb (the tests run without DISPLAY), PNGs embedded.
+    EXPECT_EQ(j["plots"]["renderer"], "vtk") << j["plots"].dump();
+    EXPECT_EQ(j["plots"]["files"].size(), 3u);
+    for (const auto& f : j["plots"]["files"]) EXPECT_TRUE(fs::exists(out / f.get<std::string>())) << f;
+    EXPECT_EQ(count(html, "src=\"data:image/png;base64,"), 3u);
+    EXPECT_FALSE(contains(html, "<svg"));
+    EXPECT_TRUE(contains(html, "renderer &quot;vtk&quot;")) << "the page states the renderer";
 
     const auto text = run("report --plan " + plan + " --actual " + actual + " --out " + out.string() + " --label hole1");
     EXPECT_EQ(text.code, 0) << text.out;
@@ -93,7 +126,7 @@ TEST(ReportCli, SeriesSummary) {
         {"label": "g2", "plan": "s_plan.json", "actual": {"entry": [0, 0.6, 0], "apex": [0, 0.6, -10]}},
         {"label": "g3", "plan": "s_plan.json", "actual": {"entry": [0, 0, 0.8], "apex": [0, 0, -9.2]}}]})");
     const auto out = dir() / "series";
-    const auto r = runStdout("report --trials " + trials + " --out " + out.string() + " --json");
+    const auto r = runStdout("report --trials " + trials + " --out " + out.string() + " --plots svg --json");
     ASSERT_EQ(r.code, 0) << r.out;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["summary"]["entry"]["n"].get<int>(), 3);
@@ -102,9 +135,42 @@ TEST(ReportCli, SeriesSummary) {
     EXPECT_NEAR(j["summary"]["entry"]["max"].get<double>(), 0.8, 1e-12);
     EXPECT_NEAR(j["summary"]["depth"]["max"].get<double>(), -0.8, 1e-12);
     EXPECT_EQ(j["parameters"]["seed"], 5);
-    const auto text = run("report --trials " + trials + " --out " + out.string());
+    EXPECT_EQ(j["plots"]["renderer"], "svg");
+    EXPECT_TRUE(contains(j["plots"]["reason"].get<std::string>(), "requested")) << j["plots"].dump();
+    EXPECT_EQ(count(slurp(out / "report.html"), "<svg"), 3u);
+    const auto text = run("report --trials " + trials + " --out " + out.string() + " --plots svg");
     EXPECT_EQ(text.code, 0);
     EXPECT_TRUE(contains(text.out, "mean")) << text.out;
+    EXPECT_TRUE(contains(text.out, "plots: svg (SVG plots requested")) << text.out;
+}
+
+TEST(ReportCli, PlotsFallBackToSvgWithoutDisplayOrXvfb) {
+    const auto plan = write("f_plan.json", R"({"entry_mm": [0, 0, 0], "apex_mm": [0, 0, -10]})");
+    const auto actual = write("f_actual.json", R"({"entry": [0.5, 0, 0], "apex": [0.5, 0, -10]})");
+    const auto empty_path = dir() / "empty_path";
+    fs::create_directories(empty_path);
+    const std::string env = "-u DISPLAY PATH=" + empty_path.string();
+    const auto out = dir() / "fallback";
+    auto r = runWithEnv(env, "report --plan " + plan + " --actual " + actual + " --out " + out.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_TRUE(contains(r.out, "plots: svg (fallback to SVG: VTK rendering unavailable")) << r.out;
+    EXPECT_TRUE(contains(r.out, "Xvfb is not found on PATH")) << r.out;
+    const auto j = nlohmann::json::parse(slurp(out / "report.json"));
+    EXPECT_EQ(j["plots"]["renderer"], "svg");
+    EXPECT_TRUE(contains(j["plots"]["reason"].get<std::string>(), "fallback to SVG")) << j["plots"].dump();
+    EXPECT_TRUE(j["plots"]["files"].empty());
+    const auto html = slurp(out / "report.html");
+    EXPECT_EQ(count(html, "<svg"), 3u);
+    EXPECT_TRUE(contains(html, "fallback to SVG: VTK rendering unavailable")) << "the page states why";
+    expectSelfContained(html);
+
+    // --plots vtk insists: no fallback, exit 1 with the reason.
+    r = runWithEnv(env, "report --plan " + plan + " --actual " + actual + " --out " + out.string() + " --plots vtk");
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_TRUE(contains(r.out, "plots = vtk")) << r.out;
+    EXPECT_TRUE(contains(r.out, "not found on PATH")) << r.out;
+    r = run("report --plan " + plan + " --actual " + actual + " --out " + out.string() + " --plots png");
+    EXPECT_EQ(r.code, 2) << r.out;
 }
 
 TEST(ReportCli, BadInputExitsTwoNamingTheFileAndField) {
@@ -135,7 +201,7 @@ TEST(DeviationReportPlugin, ReportsThroughTheRegistry) {
     EXPECT_EQ(loaded->kinds[0], trident::PluginKind::Reporter);
     auto reporter = registry.createReporter("deviation_report");
     trident::PluginConfig cfg;
-    cfg.params_json = R"({"parameters": {"from": "plugin"}})";
+    cfg.params_json = R"({"parameters": {"from": "plugin"}, "plots": "svg"})";
     cfg.source = "test";
     cfg.pointer = "/reporter/params";
     reporter->configure(cfg);
@@ -155,6 +221,15 @@ TEST(DeviationReportPlugin, ReportsThroughTheRegistry) {
     EXPECT_NEAR(devs[0].angle_deg, std::atan2(0.5, 11.0) * 180 / 3.14159265358979, 1e-9);
     const auto j = nlohmann::json::parse(slurp(out / "report.json"));
     EXPECT_EQ(j["parameters"]["from"], "plugin");
+    EXPECT_EQ(j["plots"]["renderer"], "svg");
+
+    cfg.params_json = R"({"plots": "png"})";
+    try {
+        reporter->configure(cfg);
+        ADD_FAILURE() << "bad plots accepted";
+    } catch (const trident::ConfigError& e) {
+        EXPECT_TRUE(contains(e.what(), "test: /reporter/params/plots")) << e.what();
+    }
 
     cfg.params_json = R"({"paramters": {}})";
     try {

@@ -53,6 +53,13 @@ TEST(Input, PlanFromPlannerJsonReadsOnlyEntryAndApex) {
     EXPECT_EQ(plan.apex, Vector3d(1, 2, -7));
     const auto short_form = dv::loadPlanAxis(write("plan2.json", R"({"entry": [0, 0, 0], "apex": [0, 0, 5]})"));
     EXPECT_EQ(short_form.apex, Vector3d(0, 0, 5));
+    EXPECT_EQ(plan.implant_diameter_mm, 0.0);  // not given
+    const auto with_d = dv::loadPlanAxis(write("plan3.json", R"({"implant": {"id": "x", "diameter_mm": 4.1},
+        "entry_mm": [0, 0, 0], "apex_mm": [0, 0, -10]})"));
+    EXPECT_DOUBLE_EQ(with_d.implant_diameter_mm, 4.1);
+    const auto r = dv::makeTrialRecord("t", with_d, dv::actualAxisFromJson(
+        trident::config::JsonReader(nlohmann::json::parse(R"({"entry": [0, 0, 0], "apex": [0, 0, -10]})"), "a"), with_d));
+    EXPECT_DOUBLE_EQ(r.implant_diameter_mm, 4.1);
 }
 
 TEST(Input, BadPlansNameTheFileAndField) {

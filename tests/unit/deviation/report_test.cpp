@@ -167,3 +167,41 @@ TEST(Report, RefusesAnEmptySeriesAndAnUnwritableFolder) {
     std::ofstream(dir / "a_file") << "x";
     EXPECT_THROW(dv::writeReport(trials(), dir / "a_file"), trident::Error);
 }
+
+TEST(Report, Base64AndEmbeddedPng) {
+    EXPECT_EQ(dv::base64(""), "");
+    EXPECT_EQ(dv::base64("f"), "Zg==");
+    EXPECT_EQ(dv::base64("fo"), "Zm8=");
+    EXPECT_EQ(dv::base64("foo"), "Zm9v");
+    EXPECT_EQ(dv::base64("foobar"), "Zm9vYmFy");
+    EXPECT_EQ(dv::base64(std::string("\xff\x00\xfe", 3)), "/wD+");
+    dv::HtmlReport h("t");
+    h.addPng("a <plot>", "PNGDATA", "alt \"x\"");
+    const auto html = h.str();
+    EXPECT_NE(html.find("<img alt=\"alt &quot;x&quot;\" src=\"data:image/png;base64,UE5HREFUQQ==\">"),
+              std::string::npos)
+        << html;
+    EXPECT_NE(html.find("<figcaption>a &lt;plot&gt;</figcaption>"), std::string::npos);
+}
+
+TEST(Report, PlotsAreStatedAndPngFiguresReplaceTheSvg) {
+    const auto svg = dv::reportJson(trials());
+    EXPECT_EQ(svg["plots"]["renderer"], "svg");
+    EXPECT_EQ(svg["plots"]["reason"], "built-in SVG plots");
+    dv::ReportPlots plots;
+    plots.renderer = "vtk";
+    plots.reason = "test renderer";
+    plots.figures = {{"one.png", "first", "PNG1"}, {"two.png", "second", "PNG2"}};
+    const auto dir = freshDir("png");
+    dv::writeReport(trials(), dir, {}, {}, plots);
+    EXPECT_EQ(slurp(dir / "one.png"), "PNG1");
+    EXPECT_EQ(slurp(dir / "two.png"), "PNG2");
+    const auto html = slurp(dir / "report.html");
+    EXPECT_EQ(html.find("<svg"), std::string::npos);
+    EXPECT_NE(html.find("renderer &quot;vtk&quot;; test renderer"), std::string::npos);
+    EXPECT_NE(html.find("base64," + dv::base64("PNG2")), std::string::npos);
+    const auto j = nlohmann::json::parse(slurp(dir / "report.json"));
+    EXPECT_EQ(j["plots"]["files"], nlohmann::json::array({"one.png", "two.png"}));
+    plots.figures = {{"../escape.png", "bad", "X"}};
+    EXPECT_THROW(dv::writeReport(trials(), dir, {}, {}, plots), trident::Error);
+}

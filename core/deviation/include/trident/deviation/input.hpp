@@ -15,9 +15,11 @@ namespace trident::deviation {
 struct PlanAxis {
     Eigen::Vector3d entry = Eigen::Vector3d::Zero();
     Eigen::Vector3d apex = Eigen::Vector3d::Zero();
+    double implant_diameter_mm = 0.0;  // "implant": {"diameter_mm"} when given (0 = not known)
 };
-// Only "entry_mm"/"apex_mm" (core/planning's planToJson) or "entry"/"apex" are read; other keys are
-// left to the plan's owner. Refuses coincident entry and apex.
+// Only "entry_mm"/"apex_mm" (core/planning's planToJson) or "entry"/"apex" are read, and the implant's
+// "diameter_mm" when the plan has an "implant" object with one; other keys are left to the plan's
+// owner. Refuses coincident entry and apex.
 PlanAxis planAxisFromJson(const config::JsonReader& node);
 PlanAxis loadPlanAxis(const std::filesystem::path& file);
 

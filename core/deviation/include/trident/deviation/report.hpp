@@ -1,13 +1,16 @@
 #pragma once
-// Deviation reports: report.json, report.csv and a self-contained report.html (inline SVG plots, no
-// external scripts, fonts or images), in the paper's Table 1 layout with the reference rows beside
-// ours. HtmlReport is composable: the simulated experiment adds its own sections to the same page.
+// Deviation reports: report.json, report.csv and a self-contained report.html (inline SVG plots, or PNG
+// plots rendered elsewhere and embedded as data URIs; no external scripts, fonts or images), in the
+// paper's Table 1 layout with the reference rows beside ours. HtmlReport is composable: the simulated
+// experiment adds its own sections to the same page. This library draws no pixels itself: the VTK
+// renderer (core/report_render) hands its PNGs in as ReportPlots, so the maths stays free of VTK and X.
 #include <Eigen/Core>
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "trident/deviation/deviation.hpp"
@@ -24,6 +27,21 @@ struct TrialRecord {
     // Optional: the measured points the actual axis was fitted to, and that fit.
     std::vector<Eigen::Vector3d> points;
     std::optional<LineFit> fit;
+    double implant_diameter_mm = 0.0;  // the planned implant's diameter; 0 = not known (3D snapshot only)
+};
+
+// A plot rendered as PNG (core/report_render), written beside the report and embedded in the HTML.
+struct PngFigure {
+    std::string file;     // name in the report folder, e.g. "plot_deviations.png"
+    std::string caption;  // shown under the image (escaped)
+    std::string png;      // the encoded PNG file
+};
+
+// Which renderer drew the plots and why; stated in report.html and report.json ("plots").
+struct ReportPlots {
+    std::string renderer = "svg";  // "vtk" (the PNG figures) or "svg" (the built-in inline SVG)
+    std::string reason = "built-in SVG plots";
+    std::vector<PngFigure> figures;  // in page order; empty: the inline SVG plots
 };
 
 // A record with its deviation computed (computeDeviation's errors apply).
@@ -33,6 +51,8 @@ TrialRecord makeTrialRecord(std::string label, const Eigen::Vector3d& planned_en
 
 // Text escaped for HTML and SVG (& < > " ').
 std::string escapeXml(const std::string& text);
+// RFC 4648 base64 (with padding), for data URIs.
+std::string base64(std::string_view bytes);
 
 class HtmlReport {
 public:
@@ -42,6 +62,8 @@ public:
     void addTable(const std::string& caption, const std::vector<std::string>& header,
                   const std::vector<std::vector<std::string>>& rows);
     void addSvg(const std::string& caption, const std::string& svg);
+    // A PNG embedded as a data: URI (the page stays self-contained); `alt` is its text alternative.
+    void addPng(const std::string& caption, const std::string& png, const std::string& alt);
     void addRawHtml(const std::string& html);  // trusted markup, inserted as is
     std::string str() const;
     void write(const std::filesystem::path& file) const;  // throws trident::Error if it cannot be written
@@ -62,19 +84,26 @@ std::string planVsActualSvg(const std::vector<TrialRecord>& trials);
 // frame), with 0.5 / 1 / 2 mm rings.
 std::string lateralTargetSvg(const std::vector<TrialRecord>& trials);
 
-// The pieces of writeReport, for callers that compose their own outputs.
-nlohmann::json reportJson(const std::vector<TrialRecord>& trials, const nlohmann::json& parameters = {});
+// The pieces of writeReport, for callers that compose their own outputs. `plots` selects the figures
+// (default: the inline SVG ones) and is stated in the page and in the JSON's "plots":
+// {"renderer", "reason", "files"}.
+nlohmann::json reportJson(const std::vector<TrialRecord>& trials, const nlohmann::json& parameters = {},
+                          const ReportPlots& plots = {});
 std::string reportCsv(const std::vector<TrialRecord>& trials);
 HtmlReport reportHtml(const std::vector<TrialRecord>& trials, const nlohmann::json& parameters = {},
-                      const std::string& title = "Trident deviation report");
+                      const std::string& title = "Trident deviation report", const ReportPlots& plots = {});
 
 // Writes out_dir/report.json ({"trials": [...], "summary": {...}, "parameters": ..., "reference": [...]}),
 // out_dir/report.csv (one row per trial, then mean / std / population_std / max rows) and
-// out_dir/report.html; creates out_dir. `extend` may add sections to the HTML before it is written.
+// out_dir/report.html (and the PNG figures of `plots`, by their file names); creates out_dir. `extend`
+// may add sections to the HTML before it is written.
 // Throws trident::ConfigError for an empty trial list, trident::Error if a file cannot be written.
 void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
                  const nlohmann::json& parameters = {});
 void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
                  const nlohmann::json& parameters, const std::function<void(HtmlReport&)>& extend);
+void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
+                 const nlohmann::json& parameters, const std::function<void(HtmlReport&)>& extend,
+                 const ReportPlots& plots);
 
 }  // namespace trident::deviation

@@ -1,0 +1,11 @@
+# A private X server (Xvfb) for off-screen rendering on headless machines (VTK 9.1 on Debian is GLX only).
+find_package(X11)
+if(NOT X11_FOUND)
+    message(STATUS "virtual_display: Xlib not found; trident_virtual_display is not built")
+    return()
+endif()
+add_library(trident_virtual_display SHARED src/virtual_display.cpp)
+add_library(Trident::virtual_display ALIAS trident_virtual_display)
+target_include_directories(trident_virtual_display PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(trident_virtual_display PUBLIC trident_sdk PRIVATE X11::X11)
+trident_own_target(trident_virtual_display)

@@ -1,0 +1,1 @@
+trident_add_test(report_render_test LABEL unit SOURCES report_render_test.cpp LIBS trident_report_render)
