@@ -1,7 +1,8 @@
 // trident bench tracking [--frames DIR --calibration CAL.json --tool T.json ...] [--mode full|roi] [--repeat N] [--json]
-// trident bench accuracy [--frames N] [--seed S] [--json]
+// trident bench accuracy [--frames N] [--seed S] [--calibration CAL.json] [--json]
 // Speed as ratios against baselines measured in the same run; accuracy against simulated ground truth
-// and the Cramer-Rao lower bound.
+// and the Cramer-Rao lower bound. With --calibration, the accuracy study is also tracked with that rig (the
+// frames are still rendered with the simulator's true rig), side by side with the true rig's figures.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <iostream>
 #include <numbers>
 #include <cstring>
+#include <optional>
 #include <random>
 
 #include "commands.hpp"
@@ -207,11 +209,63 @@ struct TruthIndex {
     }
 };
 
-int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
+// Marker errors of one pipeline's trinocular points against the truth, and the errors of the distances
+// between the points of one frame (which do not depend on where the world frame is).
+struct MarkerAccuracy {
+    Stats tri, distance, tip;
+    int unmatched = 0;
+
+    void add(const tracking::PipelineFrame& out, const TruthIndex& ti) {
+        std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> found;  // measured, true
+        for (const auto& m : out.matches.points) {
+            if (m.group >= 0 || m.views() != 3) continue;
+            const auto* truth = ti.nearest(m.point.point, 3.0);
+            if (!truth) {
+                ++unmatched;
+                continue;
+            }
+            tri.add((m.point.point - truth->world).norm());
+            found.emplace_back(m.point.point, truth->world);
+        }
+        for (std::size_t i = 0; i < found.size(); ++i)
+            for (std::size_t j = i + 1; j < found.size(); ++j)
+                distance.add(std::abs((found[i].first - found[j].first).norm() -
+                                      (found[i].second - found[j].second).norm()));
+    }
+    json toJson() const {
+        return {{"points", tri.n},          {"rms_mm", tri.rms()},
+                {"mean_mm", tri.mean()},    {"std_mm", tri.stddev()},
+                {"worst_mm", tri.worst},    {"distance_rms_mm", distance.rms()},
+                {"distance_worst_mm", distance.worst}, {"tip_rms_mm", tip.rms()},
+                {"tip", tip.toJson()},      {"unmatched_points", unmatched}};
+    }
+};
+
+// The calibrated rig must hold every simulated camera, with the same image size.
+camera::CameraRig loadCalibratedRig(const std::string& path, const camera::CameraRig& truth) {
+    auto rig = camera::loadCalibration(path);
+    camera::CameraRig ordered;
+    for (const auto& t : truth.cameras) {
+        const auto* c = rig.find(t.name());
+        if (!c) throw ConfigError(path, "no camera \"" + t.name() + "\"; the simulated rig has left, middle and right");
+        if (c->intrinsics().width != t.intrinsics().width || c->intrinsics().height != t.intrinsics().height)
+            throw ConfigError(path, "camera " + t.name() + ": image_size " + std::to_string(c->intrinsics().width) +
+                                        " x " + std::to_string(c->intrinsics().height) + ", the simulated rig's is " +
+                                        std::to_string(t.intrinsics().width) + " x " +
+                                        std::to_string(t.intrinsics().height));
+        ordered.cameras.push_back(*c);  // the simulator's camera order, as the matcher expects
+    }
+    return ordered;
+}
+
+int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::string& calibration) {
     auto scene = simulation::defaultScene(0, seed);
     const auto& rig = scene.rig;
+    std::optional<tracking::TrinocularPipeline> calibrated;
+    if (!calibration.empty()) calibrated.emplace(loadCalibratedRig(calibration, rig), scene.tools);
     const simulation::ImageSimulator sim(rig, scene.image);
     tracking::TrinocularPipeline pipeline(rig, scene.tools, {});
+    MarkerAccuracy true_acc, cal_acc;
     std::mt19937_64 rng(seed);
     const std::vector<std::pair<std::string, std::pair<std::size_t, std::size_t>>> pairs = {
         {"left-middle", {0, 1}}, {"middle-right", {1, 2}}, {"left-right", {0, 2}}};
@@ -233,6 +287,8 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
         const auto r = render(placed, {});
         const auto out = pipeline.process(r.frames);
         const TruthIndex ti{r.truth};
+        true_acc.add(out, ti);
+        if (calibrated) cal_acc.add(calibrated->process(r.frames), ti);
         dropped_views += out.matches.dropped_views;
         for (const auto& m : out.matches.points) {
             if (m.group >= 0 || m.views() != 3) continue;
@@ -374,6 +430,11 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
                 if (t.name == hp.name && t.pose && t.status == ToolStatus::OK)
                     tip.add((t.pose->applyToPoint(*hp.tip) - pose * *hp.tip).norm());
             }
+            if (!calibrated) continue;
+            for (const auto& t : calibrated->process(r.frames).frame.tools) {
+                if (t.name == hp.name && t.pose && t.status == ToolStatus::OK)
+                    cal_acc.tip.add((t.pose->applyToPoint(*hp.tip) - pose * *hp.tip).norm());
+            }
         }
     }
     json out{{"frames", frames},
@@ -407,6 +468,14 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
                {"read_noise_dn", scene.image.sensor.read_noise_dn},
                {"depth_mm", {540, 1380}}}}};
     for (const auto& [name, s] : pair_stats) out["pair_rms_mm"][name] = s.rms();
+    out["distance_rms_mm"] = true_acc.distance.rms();
+    if (calibrated) {
+        true_acc.tip = tip;
+        out["calibrated"] = cal_acc.toJson();
+        out["calibrated"]["calibration"] = calibration;
+        out["true_rig"] = true_acc.toJson();
+        out["parameters"]["calibration"] = calibration;
+    }
     if (as_json) {
         std::cout << out.dump(2) << "\n";
     } else {
@@ -421,6 +490,23 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json) {
             std::cout << "  " << cam.name() << " blocked: RMS " << blocked[cam.name()].get<double>() << " mm, tracked "
                       << blocked_tracked[cam.name()].get<double>() * 100 << "%\n";
         std::cout << "  handpiece tip RMS at 900 mm " << tip.rms() << " mm (" << tip.n << " poses)\n";
+        if (calibrated) {
+            const auto row = [](const char* what, double a, double b) {
+                std::cout << "    " << std::left << std::setw(34) << what << std::right << std::setw(10) << a
+                          << std::setw(12) << b << "\n";
+            };
+            std::cout << "  tracked with the true rig and with " << calibration << ":\n    " << std::left
+                      << std::setw(34) << "" << std::right << std::setw(10) << "true rig" << std::setw(12)
+                      << "calibrated" << "\n";
+            row("marker RMS (mm)", true_acc.tri.rms(), cal_acc.tri.rms());
+            row("marker worst (mm)", true_acc.tri.worst, cal_acc.tri.worst);
+            row("inter-marker distance RMS (mm)", true_acc.distance.rms(), cal_acc.distance.rms());
+            row("tip RMS at 900 mm (mm)", tip.rms(), cal_acc.tip.rms());
+            std::cout << "    " << std::left << std::setw(34) << "points (unmatched)" << std::right << std::setw(10)
+                      << (std::to_string(true_acc.tri.n) + " (" + std::to_string(true_acc.unmatched) + ")")
+                      << std::setw(12) << (std::to_string(cal_acc.tri.n) + " (" + std::to_string(cal_acc.unmatched) + ")")
+                      << "\n";
+        }
     }
     return kOk;
 }
@@ -450,11 +536,14 @@ Runner addBenchCommand(CLI::App& app) {
     auto* accuracy = bench->add_subcommand("accuracy", "3D accuracy against ground truth and the Cramer-Rao bound");
     accuracy->add_option("--frames", opt->frames, "Simulated frames over the working volume")->check(CLI::Range(10, 1000000));
     accuracy->add_option("--seed", opt->seed, "Random seed");
+    accuracy->add_option("--calibration", opt->calibration,
+                         "Also track with this calibration (e.g. from calibrate cameras --wand), beside the true rig")
+        ->check(CLI::ExistingFile);
     accuracy->add_flag("--json", opt->json, "JSON on stdout");
     return [opt, tracking]() -> int {
         if (tracking->parsed())
             return benchTracking(opt->frames_dir, opt->calibration, opt->tools, opt->mode, opt->repeat, opt->json);
-        return benchAccuracy(opt->frames, opt->seed, opt->json);
+        return benchAccuracy(opt->frames, opt->seed, opt->json, opt->calibration);
     };
 }
 
