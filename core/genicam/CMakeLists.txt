@@ -17,6 +17,9 @@ target_include_directories(trident_genicam PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_include_directories(trident_genicam SYSTEM PRIVATE ${ARAVIS_INCLUDE_DIR})
 target_link_libraries(trident_genicam PUBLIC trident_sdk trident_config
     PRIVATE ${ARAVIS_LIBRARY} PkgConfig::TRIDENT_GLIB Threads::Threads nlohmann_json::nlohmann_json)
+# Never unloaded (nor Aravis with it): GObject types cannot be registered twice in a process, so a
+# site reopening the genicam_cameras plugin after it was unloaded would deadlock in Aravis's type setup.
+target_link_options(trident_genicam PRIVATE -Wl,-z,nodelete)
 trident_own_target(trident_genicam)
 # For the fake-camera test helper (tests/integration/genicam), which serves frames through Aravis.
 set(TRIDENT_ARAVIS_INCLUDE_DIR ${ARAVIS_INCLUDE_DIR} CACHE INTERNAL "")

@@ -3,6 +3,7 @@
 #include <arv.h>
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
@@ -12,6 +13,16 @@ namespace trident::genicam {
 namespace {
 
 using Clock = SteadyClock;
+
+using SystemClock = std::chrono::system_clock;
+
+// The first instant k / rate_hz of the host's wall clock after `now`: every camera thread computes the
+// same instants, so software triggers go out together.
+SystemClock::time_point nextTriggerSlot(SystemClock::time_point now, double rate_hz) {
+    const double t = std::chrono::duration<double>(now.time_since_epoch()).count();
+    const double slot = (std::floor(t * rate_hz) + 1.0) / rate_hz;
+    return SystemClock::time_point(std::chrono::duration_cast<SystemClock::duration>(std::chrono::duration<double>(slot)));
+}
 
 double msSince(Clock::time_point t, Clock::time_point now = Clock::now()) {
     return std::chrono::duration<double, std::milli>(now - t).count();
@@ -121,6 +132,14 @@ public:
         device_ = nullptr;
     }
 
+    // TriggerSoftware: one frame now (TriggerMode::Software).
+    bool trigger(std::string& error) {
+        GError* e = nullptr;
+        arv_camera_software_trigger(camera_, &e);
+        if (e) return (error = takeError(e, "sending TriggerSoftware"), false);
+        return true;
+    }
+
     enum class Pop { Frame, Timeout, Dropped };
     struct Raw {
         std::uint64_t frame_id = 0;
@@ -130,8 +149,8 @@ public:
         std::optional<Image> image;
     };
 
-    Pop pop(std::chrono::milliseconds timeout, Raw& out, std::string& why) {
-        ArvBuffer* b = arv_stream_timeout_pop_buffer(stream_, static_cast<guint64>(timeout.count()) * 1000u);
+    Pop pop(std::chrono::microseconds timeout, Raw& out, std::string& why) {
+        ArvBuffer* b = arv_stream_timeout_pop_buffer(stream_, static_cast<guint64>(std::max<std::int64_t>(0, timeout.count())));
         if (!b) return Pop::Timeout;
         out.arrival = Clock::now();
         const auto status = arv_buffer_get_status(b);
@@ -224,10 +243,14 @@ private:
             }
             if (!setString("TriggerSelector", "FrameStart", error)) return false;
             if (!setString("TriggerMode", "On", error)) return false;
-            if (!setString("TriggerSource", cam_.trigger_source.value_or(rig_.trigger_source), error)) return false;
-            // A camera without TriggerActivation triggers on the rising edge.
-            if (!setString("TriggerActivation", rig_.trigger_activation, error, rig_.trigger_activation != "RisingEdge"))
-                return false;
+            if (rig_.trigger == TriggerMode::Software) {
+                if (!setString("TriggerSource", "Software", error)) return false;
+            } else {
+                if (!setString("TriggerSource", cam_.trigger_source.value_or(rig_.trigger_source), error)) return false;
+                // A camera without TriggerActivation triggers on the rising edge.
+                if (!setString("TriggerActivation", rig_.trigger_activation, error, rig_.trigger_activation != "RisingEdge"))
+                    return false;
+            }
         }
         if (rig_.packet_size && arv_camera_is_gv_device(camera_)) {
             arv_camera_gv_set_packet_size(camera_, *rig_.packet_size, &e);
@@ -342,6 +365,8 @@ void CameraRig::Impl::run(std::size_t k) {
     bool was_lost = false;  // lost, and not streaming again yet
     Clock::time_point lost_at{};
     bool awaiting_first_frame = false;
+    const bool software_trigger = settings.trigger == TriggerMode::Software;
+    auto next_trigger = nextTriggerSlot(SystemClock::now(), settings.rate_hz);
     while (running) {
         if (!camera.isOpen()) {
             std::string error;
@@ -369,9 +394,21 @@ void CameraRig::Impl::run(std::size_t k) {
                 continue;
             }
         }
+        std::chrono::microseconds wait = std::chrono::milliseconds(100);
+        if (software_trigger) {
+            if (const auto t = SystemClock::now(); t >= next_trigger) {
+                std::string error;
+                if (!camera.trigger(error)) {
+                    std::lock_guard lock(mutex);
+                    cams[k].stats.last_error = error;
+                }
+                next_trigger = nextTriggerSlot(t, settings.rate_hz);
+            }
+            wait = std::min(wait, std::chrono::duration_cast<std::chrono::microseconds>(next_trigger - SystemClock::now()));
+        }
         AravisCamera::Raw raw;
         std::string why;
-        const auto r = camera.pop(std::chrono::milliseconds(100), raw, why);
+        const auto r = camera.pop(wait, raw, why);
         const auto now = Clock::now();
         if (r == AravisCamera::Pop::Frame) {
             std::lock_guard lock(mutex);

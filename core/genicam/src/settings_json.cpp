@@ -106,10 +106,12 @@ RigSettings readRigSettings(const config::JsonReader& root, const std::vector<st
         const std::string mode = trig->optionalString("mode").value_or("hardware");
         if (mode == "hardware") {
             s.trigger = TriggerMode::Hardware;
+        } else if (mode == "software") {
+            s.trigger = TriggerMode::Software;
         } else if (mode == "free_run") {
             s.trigger = TriggerMode::FreeRun;
         } else {
-            trig->fail("mode", "expected \"hardware\" or \"free_run\", got \"" + mode + "\"");
+            trig->fail("mode", "expected \"hardware\", \"software\" or \"free_run\", got \"" + mode + "\"");
         }
         s.trigger_source = trig->optionalString("source").value_or("Line1");
         if (s.trigger_source.empty()) trig->fail("source", "expected a line name such as \"Line1\"");

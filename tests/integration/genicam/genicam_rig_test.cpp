@@ -146,8 +146,9 @@ protected:
             {"gain_db", 0},
             {"rate_hz", kRateHz},
             // Aravis 0.8.26's fake camera accepts TriggerMode On / TriggerSource Line0 but then sends no
-            // frames, so the fakes free-run; they expose on the same wall-clock grid, like a shared trigger.
-            {"trigger", {{"mode", "free_run"}}},
+            // frames (it has no line), so the fakes free-run on the same wall-clock grid, like a shared
+            // trigger, or are triggered by the host (TriggerSource Software).
+            {"trigger", {{"mode", trigger_mode_}}},
             {"timestamps", "shared"},
             // A fake camera stamps a frame when its thread wakes up: on a loaded machine that is a few
             // ms late. The image is the same (it is chosen by the 100 ms slot), so group loosely.
@@ -258,6 +259,11 @@ protected:
         return j;
     }
 
+    // Tracks both tools from 60 sets with every camera OK and checks them against the truth, and the
+    // statistics of the rig.
+    void expectTracksTheToolsAgainstTheTruth();
+
+    std::string trigger_mode_ = "free_run";
     FakeRig rig_;
     trident::test::TempDir tmp_;
     trident::simulation::Scene scene_;
@@ -276,7 +282,22 @@ protected:
     }
 };
 
-TEST_F(GenicamRig, TracksTheSimulatedToolsFromFramesThatCameOverGigEVision) {
+// The host triggers the cameras (TriggerSource Software) instead of them free-running.
+class GenicamRigSoftwareTrigger : public GenicamRig {
+protected:
+    void SetUp() override {
+        trigger_mode_ = "software";
+        GenicamRig::SetUp();
+    }
+};
+
+TEST_F(GenicamRig, TracksTheSimulatedToolsFromFramesThatCameOverGigEVision) { expectTracksTheToolsAgainstTheTruth(); }
+
+TEST_F(GenicamRigSoftwareTrigger, TracksTheSimulatedToolsFromSoftwareTriggeredCameras) {
+    expectTracksTheToolsAgainstTheTruth();
+}
+
+void GenicamRig::expectTracksTheToolsAgainstTheTruth() {
     int checked = 0;
     double worst_handpiece = 0.0, worst_reference = 0.0, worst_rotation = 0.0;
     std::map<std::int64_t, int> index_offsets;  // best-matching scene frame - trigger index
@@ -296,11 +317,14 @@ TEST_F(GenicamRig, TracksTheSimulatedToolsFromFramesThatCameOverGigEVision) {
     EXPECT_LT(worst_handpiece, 0.5) << "mm, handpiece origin";
     EXPECT_LT(worst_rotation, 0.5) << "deg, handpiece orientation";
     EXPECT_LT(worst_reference, 0.3) << "mm, reference origin";
-    // Trigger indices count real triggers: the scene frame that matches is a fixed offset from them
-    // (modulo the cycle).
-    int most = 0;
-    for (const auto& [offset, n] : index_offsets) most = std::max(most, n);
-    EXPECT_GE(most, checked * 8 / 10) << "trigger index and scene frame drift apart";
+    // Free-running on the wall-clock grid, trigger indices count real exposures: the scene frame that
+    // matches is a fixed offset from them (modulo the cycle). A camera that misses a host-sent software
+    // trigger does not count it, so there the offset may step; the poses above are what must hold.
+    if (trigger_mode_ == "free_run") {
+        int most = 0;
+        for (const auto& [offset, n] : index_offsets) most = std::max(most, n);
+        EXPECT_GE(most, checked * 8 / 10) << "trigger index and scene frame drift apart";
+    }
 
     const auto stats = statistics();
     ASSERT_TRUE(stats.contains("cameras")) << stats_file_;

@@ -17,6 +17,9 @@ enum class Selector { SerialNumber, DeviceId, Address };
 
 enum class TriggerMode {
     Hardware,  // TriggerSelector FrameStart, TriggerMode On, TriggerSource <line>, TriggerActivation <edge>
+    Software,  // TriggerMode On, TriggerSource Software; the host sends TriggerSoftware to every camera at
+               // rate_hz, on the instants k / rate_hz of the host clock (cameras without trigger wiring:
+               // synchronised to the host's scheduling, about a millisecond, not to a shared line)
     FreeRun,   // triggers cleared, AcquisitionFrameRate = rate_hz (bench tests only: no synchronisation)
 };
 
@@ -45,7 +48,7 @@ struct RigSettings {
     TriggerMode trigger = TriggerMode::Hardware;
     std::string trigger_source = "Line1";
     std::string trigger_activation = "RisingEdge";
-    double rate_hz = 30.0;  // the trigger rate (hardware) or the frame rate (free run)
+    double rate_hz = 30.0;  // the trigger rate (hardware, software) or the frame rate (free run)
     int buffers = 0;        // per camera; 0 = sized for the rate (bufferCount())
     TimestampSource timestamps = TimestampSource::Device;
     double tolerance_ms = 2.0;
@@ -67,7 +70,7 @@ struct RigSettings {
 // {"cameras": [{"name", "serial" | "device_id" | "address", "exposure_us", "gain_db", "trigger_source"}, ...],
 //  "pixel_format": "Mono8" | "Mono10" | "Mono12" | "Mono12Packed" | "Mono12p" | "Mono16",
 //  "exposure_us", "gain_db", "rate_hz",
-//  "trigger": {"mode": "hardware" | "free_run", "source": "Line1", "activation": "RisingEdge"},
+//  "trigger": {"mode": "hardware" | "software" | "free_run", "source": "Line1", "activation": "RisingEdge"},
 //  "buffers", "timestamps": "device" | "shared" | "host", "tolerance_ms", "max_wait_ms",
 //  "min_cameras", "queue_capacity", "reconnect_interval_ms", "stall_timeout_ms", "packet_size",
 //  "features": {"Name": value, ...}}.
