@@ -9,7 +9,7 @@ packages=(
     libeigen3-dev libboost-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libssl-dev
     libopencv-dev libopencv-contrib-dev libdcmtk-dev libceres-dev
     # clinical GUI (Qt 5 + VTK 9) and its tests under a virtual X server with Mesa's software renderer
-    qtbase5-dev libqt5opengl5-dev libvtk9-dev libvtk9-qt-dev xvfb xauth libgl1-mesa-dri
+    qtbase5-dev libqt5opengl5-dev libvtk9-dev libvtk9-qt-dev xvfb xauth libgl1-mesa-dri qtmultimedia5-dev libqt5multimedia5-plugins
     # OpenIGTLink streaming; GenICam cameras through Aravis (fake GigE Vision cameras in a network namespace)
     libopenigtlink-dev libaravis-dev aravis-tools iproute2
     # DICOM robustness corpus (the test files of pydicom)

@@ -1,7 +1,7 @@
 # trident-gui: the clinical application (Qt 5 Widgets + VTK 9, from Debian).
 #
 # trident_gui_model: case state, tracking thread, QA driver; no Qt, unit-testable without X.
-# trident_gui_widgets: the views and panels (only views_vtk.cpp includes VTK headers).
+# trident_gui_widgets: the views and panels (only views_vtk.cpp includes VTK headers), the alarm sound.
 # trident-gui: main.cpp.
 
 add_library(trident_gui_model STATIC
@@ -31,6 +31,7 @@ endif()
 set(TRIDENT_GUI_BUILT ON PARENT_SCOPE)
 
 add_library(trident_gui_widgets STATIC
+    src/alarm_sound.cpp
     src/views_vtk.cpp
     src/panels.cpp
     src/main_window.cpp
@@ -39,6 +40,15 @@ target_include_directories(trident_gui_widgets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(trident_gui_widgets PUBLIC trident_gui_model Qt5::Widgets ${VTK_LIBRARIES})
 set_target_properties(trident_gui_widgets PROPERTIES POSITION_INDEPENDENT_CODE ON)
 vtk_module_autoinit(TARGETS trident_gui_widgets MODULES ${VTK_LIBRARIES})
+# The alarm sound (QSoundEffect) when Qt 5 Multimedia is there (Debian: qtmultimedia5-dev); else alarms are silent
+# and the app says why where a site asks for a sound.
+find_package(Qt5 COMPONENTS Multimedia QUIET)
+if(TARGET Qt5::Multimedia)
+    target_link_libraries(trident_gui_widgets PUBLIC Qt5::Multimedia)
+    target_compile_definitions(trident_gui_widgets PRIVATE TRIDENT_GUI_HAVE_MULTIMEDIA=1)
+else()
+    message(STATUS "trident-gui: Qt 5 Multimedia not found; alarm sounds are not played")
+endif()
 trident_own_target(trident_gui_widgets)
 
 add_executable(trident_gui src/main.cpp)

@@ -2,7 +2,9 @@
 #   gui_model_test (label unit): the Qt-free model with the simulator plugin: tracking thread, QA driver,
 #                                the whole case from CBCT to deviation report, reopening a case.
 #   gui_app_test (label gui):    the app under Xvfb, driven through its widgets; screenshots of every step in
-#                                <build>/tests/gui/screenshots.
+#                                <build>/tests/gui/screenshots. Also: axis and drill calibration against the
+#                                simulated handpiece's truth, the drilled axis drawn in the verify step, a
+#                                tracker disconnect mid-navigation (alarm, sound, Reconnect), bad alarm sounds.
 if(NOT TARGET trident_gui_model)
     return()
 endif()

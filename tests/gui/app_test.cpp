@@ -1,7 +1,9 @@
 // The clinical app under Xvfb, driven through its widgets with the QA site: every workflow step is walked
 // by clicking, a screenshot is saved after each one (<build>/tests/gui/screenshots), and the checks are on
 // what the app shows: the drill model moves on screen when the simulated tool moves, a blocked camera reads
-// BLOCKED, the deviation report matches the simulated truth, the case reopens.
+// BLOCKED, the deviation report matches the simulated truth, the case reopens; the axis and drill calibration
+// recovers the simulated handpiece's axis and tip; the verify step draws the drilled axis; a tracker that
+// disconnects mid-navigation raises the alarm (and its sound) and Reconnect restores tracking.
 #include <gtest/gtest.h>
 
 #include <QApplication>
@@ -13,9 +15,15 @@
 #include <QListWidget>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QScrollArea>
 #include <QTableWidget>
+#include <QElapsedTimer>
 #include <QTest>
+#include <QAction>
+#include <algorithm>
 #include <QTreeWidget>
+#include <fstream>
+#include <numbers>
 #include <cstdlib>
 #include <filesystem>
 #include <csignal>
@@ -25,6 +33,7 @@
 #include "app.hpp"
 #include "main_window.hpp"
 #include "trident/deviation/deviation.hpp"
+#include "trident/instrument_calibration/instrument_file.hpp"
 #include "trident/kernel/site_config.hpp"
 #include "trident/phantom/phantom.hpp"
 
@@ -98,8 +107,8 @@ fs::path shots() {
     return d;
 }
 
-kernel::SiteConfig qaSite() {
-    auto site = kernel::loadSiteConfig(fs::path(TRIDENT_SOURCE_DIR) / "resources" / "sites" / "qa_gui.json");
+kernel::SiteConfig qaSite(const std::string& file = "qa_gui.json") {
+    auto site = kernel::loadSiteConfig(fs::path(TRIDENT_SOURCE_DIR) / "resources" / "sites" / file);
     site.plugin_dirs.push_back(TRIDENT_PLUGIN_DIR);
     return site;
 }
@@ -130,6 +139,22 @@ void click(MainWindow& w, const char* name) {
 
 void settle(int ms) { QTest::qWait(ms); }
 
+// Waits (processing events) until `cond` holds or `timeout_ms` passes; whether it holds. (QTest's QTRY_*
+// macros report to QTest only: under gtest a timeout would return silently.)
+template <typename F>
+bool waitFor(F&& cond, int timeout_ms) {
+    QElapsedTimer t;
+    t.start();
+    while (!cond()) {
+        if (t.elapsed() > timeout_ms) return cond();
+        QTest::qWait(10);
+    }
+    return true;
+}
+#define WAIT_TRUE(cond, ms) ASSERT_TRUE(waitFor([&] { return static_cast<bool>(cond); }, ms)) << "timed out: " #cond
+#define WAIT_EQ(a, b, ms) \
+    ASSERT_TRUE(waitFor([&] { return (a) == (b); }, ms)) << "timed out: " #a " == " #b ", is " << (a).toStdString()
+
 std::unique_ptr<MainWindow> openWindow(const kernel::SiteConfig& site, const fs::path& case_dir) {
     app();
     auto w = std::make_unique<MainWindow>(std::make_unique<TrackingService>(site), case_dir);
@@ -141,6 +166,29 @@ std::unique_ptr<MainWindow> openWindow(const kernel::SiteConfig& site, const fs:
 }
 
 void shot(MainWindow& w, const std::string& name) { EXPECT_TRUE(w.saveScreenshot(shots() / (name + ".png"))); }
+
+// A sound player that records what the app asked of it (no sound card under CI).
+class FakePlayer final : public SoundPlayer {
+public:
+    void start() override {
+        playing_ = true;
+        ++starts;
+    }
+    void stop() override {
+        playing_ = false;
+        ++stops;
+    }
+    bool playing() const override { return playing_; }
+    std::string error() const override { return {}; }
+    int starts = 0, stops = 0;
+
+private:
+    bool playing_ = false;
+};
+
+double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+}
 
 }  // namespace
 
@@ -228,15 +276,57 @@ TEST(GuiApp, WalkEveryWorkflowStepWithTheSimulatedOperator) {
     EXPECT_GT(progress->value(), 0);
     EXPECT_LT(progress->value(), 100);
     shot(*w, "03a_calibrate_progress");
-    QTRY_VERIFY_WITH_TIMEOUT(progress->value() == 100, 20000);
+    WAIT_TRUE(progress->value() == 100, 20000);
     click(*w, "pivotStopButton");
     ASSERT_TRUE(model->instrument().has_value()) << w->lastMessage().toStdString();
-    const Eigen::Vector3d true_tip = *site.tools[0].tip;
-    EXPECT_LT((model->instrument()->tip_mm - true_tip).norm(), 0.3);
+    EXPECT_LT((model->instrument()->tip_mm - *site.tools[0].tip).norm(), 0.3);
     EXPECT_TRUE(child<QLabel>(*w, "calibrationResult")->text().contains("Pivot RMS"));
     shot(*w, "03_calibrate_instrument");
+    // Axis and drill (eqs. 14-23): the QA hand pivots a short (20 mm) and a long (32 mm) ball drill; the
+    // surgery drill is 28 mm long, so its tip is eq. 18's. Truth: the simulated handpiece's axis and tip.
+    child<QDoubleSpinBox>(*w, "shortLength")->setValue(20.0);
+    child<QDoubleSpinBox>(*w, "longLength")->setValue(32.0);
+    child<QDoubleSpinBox>(*w, "mountedLength")->setValue(28.0);
+    auto* target = child<QComboBox>(*w, "pivotTarget");
+    EXPECT_FALSE(child<QPushButton>(*w, "axisDrillButton")->isEnabled());
+    const auto recordBallDrill = [&](const char* qa_button, int index) {
+        target->setCurrentIndex(index);
+        click(*w, qa_button);
+        settle(100);
+        click(*w, "pivotStartButton");
+        settle(300);
+        EXPECT_LT(progress->value(), 100);
+        WAIT_TRUE(progress->value() == 100, 20000);
+        click(*w, "pivotStopButton");
+    };
+    recordBallDrill("qaPivotShort", 1);
+    EXPECT_EQ(target->currentIndex(), 2) << "the long drill comes next";
+    recordBallDrill("qaPivotLong", 2);
+    ASSERT_TRUE(model->ballDrillPivot(BallDrill::SHORT).has_value()) << w->lastMessage().toStdString();
+    ASSERT_TRUE(model->ballDrillPivot(BallDrill::LONG).has_value()) << w->lastMessage().toStdString();
+    click(*w, "axisDrillButton");
+    ASSERT_TRUE(model->axisDrill().has_value()) << w->lastMessage().toStdString();
+    const Eigen::Vector3d true_axis = w->qa()->trueAxis();
+    const Eigen::Vector3d true_tip = w->qa()->trueTip();
+    // The ball drills' true tips: 8 mm short of and 4 mm beyond the mounted drill's along the axis.
+    EXPECT_LT((model->axisDrill()->axis.short_tip_mm - (true_tip - 8.0 * true_axis)).norm(), 0.3);
+    EXPECT_LT((model->axisDrill()->axis.long_tip_mm - (true_tip + 4.0 * true_axis)).norm(), 0.3);
+    EXPECT_LT(angleDeg(model->instrument()->axis, true_axis), 1.0);
+    EXPECT_LT((model->instrument()->tip_mm - true_tip).norm(), 0.3);
+    // The drill model (chuck face origin, +z to the tip): its 28 mm point is the true tip, its z the true axis.
+    const Eigen::Isometry3d m2t = model->axisDrill()->drill.drill_model_to_tool;
+    EXPECT_LT((m2t * Eigen::Vector3d(0, 0, 28.0) - true_tip).norm(), 0.3);
+    EXPECT_LT(angleDeg(m2t.linear() * Eigen::Vector3d::UnitZ(), true_axis), 1.0);
+    EXPECT_TRUE(child<QLabel>(*w, "calibrationResult")->text().contains("Drill model fit"));
+    if (auto* page = w->findChild<QScrollArea*>()) page->ensureWidgetVisible(child<QLabel>(*w, "calibrationResult"));
+    shot(*w, "03b_calibrate_axis_drill");
     click(*w, "acceptCalibrationButton");
     EXPECT_TRUE(model->workflow().done(Step::CALIBRATE_INSTRUMENT));
+    // The saved instrument file is the axis-and-drill instrument (navigation uses it).
+    ASSERT_TRUE(fs::exists(case_dir / "instrument.json"));
+    const auto saved = instrument_calibration::loadInstrumentFile(case_dir / "instrument.json");
+    EXPECT_LT((saved.tip_mm - model->instrument()->tip_mm).norm(), 1e-6);
+    EXPECT_LT(angleDeg(saved.axis, true_axis), 1.0);
 
     // 4. Register: touch and collect every fiducial; redo one; FRE per fiducial in the table.
     EXPECT_EQ(w->currentStep(), Step::REGISTER);
@@ -247,7 +337,7 @@ TEST(GuiApp, WalkEveryWorkflowStepWithTheSimulatedOperator) {
         click(*w, "qaTouch");
         settle(120);
         click(*w, "collectButton");
-        QTRY_VERIFY_WITH_TIMEOUT(table->item(row, 1) && table->item(row, 1)->text() == "yes", 10000);
+        WAIT_TRUE(table->item(row, 1) && table->item(row, 1)->text() == "yes", 10000);
     };
     for (int r = 0; r < 8; ++r) collect(r);
     ASSERT_TRUE(model->registration().result.has_value());
@@ -267,7 +357,7 @@ TEST(GuiApp, WalkEveryWorkflowStepWithTheSimulatedOperator) {
     EXPECT_EQ(w->currentStep(), Step::NAVIGATE);
     click(*w, "navStartButton");
     click(*w, "qaHover");
-    QTRY_VERIFY_WITH_TIMEOUT(w->view3d()->drillVisible(), 5000);
+    WAIT_TRUE(w->view3d()->drillVisible(), 5000);
     settle(300);
     ASSERT_TRUE(w->view3d()->drillTip().has_value());
     const QPointF hover_px = w->view3d()->project(*w->view3d()->drillTip());
@@ -283,12 +373,12 @@ TEST(GuiApp, WalkEveryWorkflowStepWithTheSimulatedOperator) {
     shot(*w, "05_navigate");
     // A blocked camera: BLOCKED in the status panel, guidance DEGRADED (and said so), then back.
     child<QCheckBox>(*w, "qaBlock_right")->setChecked(true);
-    QTRY_COMPARE_WITH_TIMEOUT(w->statusPanel()->cameraText("right"), QString("BLOCKED"), 5000);
-    QTRY_COMPARE_WITH_TIMEOUT(w->targetView()->stateText(), QString("DEGRADED"), 5000);
+    WAIT_EQ(w->statusPanel()->cameraText("right"), QString("BLOCKED"), 5000);
+    WAIT_EQ(w->targetView()->stateText(), QString("DEGRADED"), 5000);
     EXPECT_TRUE(w->statusPanel()->alarmText().contains("right")) << w->statusPanel()->alarmText().toStdString();
     shot(*w, "05b_navigate_camera_blocked");
     child<QCheckBox>(*w, "qaBlock_right")->setChecked(false);
-    QTRY_COMPARE_WITH_TIMEOUT(w->statusPanel()->cameraText("right"), QString("OK"), 5000);
+    WAIT_EQ(w->statusPanel()->cameraText("right"), QString("OK"), 5000);
     settle(3500);  // the rest of the way down and back up
     click(*w, "navFinishButton");
     EXPECT_TRUE(model->workflow().done(Step::NAVIGATE)) << w->lastMessage().toStdString();
@@ -308,6 +398,15 @@ TEST(GuiApp, WalkEveryWorkflowStepWithTheSimulatedOperator) {
     auto* report = child<QTableWidget>(*w, "reportTable");
     ASSERT_GE(report->rowCount(), 3);
     EXPECT_EQ(report->item(0, 1)->text().toStdString(), QString::number(d.entry_mm, 'f', 2).toStdString() + " mm");
+    // The drilled axis is drawn in 3D from the report's actual entry to its actual exit, over the path points.
+    const auto drawn = w->view3d()->drilledAxisActor();
+    ASSERT_TRUE(drawn.has_value());
+    EXPECT_LT((drawn->first - model->verification()->actual_entry_mm).norm(), 1e-6);
+    EXPECT_LT((drawn->second - model->verification()->actual_apex_mm).norm(), 1e-6);
+    EXPECT_LT((drawn->first - w->qa()->lastDrill()->entry_mm).norm(), 0.5);
+    EXPECT_EQ(w->view3d()->drilledPointsShown(), model->verification()->points);
+    const QPointF on_screen = w->view3d()->project(drawn->first);
+    EXPECT_TRUE(QRectF(0, 0, w->view3d()->width(), w->view3d()->height()).contains(on_screen));
     shot(*w, "06_verify");
     click(*w, "acceptVerifyButton");
     EXPECT_TRUE(model->workflow().done(Step::VERIFY));
@@ -318,7 +417,101 @@ TEST(GuiApp, WalkEveryWorkflowStepWithTheSimulatedOperator) {
     for (auto s : navigation::kAllSteps) EXPECT_TRUE(again->caseModel()->workflow().done(s)) << navigation::toString(s);
     ASSERT_TRUE(again->caseModel()->plan().has_value());
     EXPECT_NEAR((again->caseModel()->plan()->entry_mm - plan.entry_mm).norm(), 0.0, 1e-6);
+    EXPECT_TRUE(again->view3d()->drilledAxisActor().has_value()) << "the reopened case draws the drilled axis";
     again->showStep(Step::PLAN);
     EXPECT_EQ(again->currentStep(), Step::PLAN);
     shot(*again, "07_reopened_case");
+}
+
+TEST(GuiApp, ATrackerDisconnectMidNavigationRaisesTheAlarmAndReconnectRestoresTracking) {
+    const auto site = qaSite("qa_gui_sound.json");  // "gui": {"alarm_sound": "tone"}
+    ASSERT_EQ(site.gui.alarm_sound.value_or(""), "tone");
+    auto w = openWindow(site, work("disconnect-case"));
+    ASSERT_NE(w->qa(), nullptr);
+    EXPECT_TRUE(w->alarmSound().configured());
+    auto fake = std::make_unique<FakePlayer>();
+    FakePlayer* player = fake.get();
+    w->alarmSound().setPlayer(std::move(fake));
+    std::string error;
+    ASSERT_TRUE(w->qaPrepareNavigation(phantomDir(), &error)) << error;
+    // The hand at rest beside the pit: guidance VALID and no alarm (over the entry, this plan's nerve margin
+    // alarm would sound).
+    click(*w, "qaRest");
+    WAIT_EQ(w->targetView()->stateText(), QString("VALID"), 10000);
+    WAIT_TRUE(w->view3d()->drillVisible(), 5000);
+    ASSERT_TRUE(waitFor([&] { return !player->playing(); }, 5000)) << w->statusPanel()->alarmText().toStdString();
+
+    // The cable is pulled: the tracker's frames throw.
+    child<QCheckBox>(*w, "qaDisconnect")->setChecked(true);
+    WAIT_TRUE(!w->tracking().running(), 5000);
+    WAIT_TRUE(w->statusPanel()->alarmText().contains("TRACKER NOT RUNNING"), 5000);
+    EXPECT_TRUE(w->lastMessage().contains("Tracker lost")) << w->lastMessage().toStdString();
+    EXPECT_TRUE(w->lastMessage().contains("cable was pulled")) << w->lastMessage().toStdString();
+    EXPECT_TRUE(w->lastMessage().contains("Reconnect tracker")) << w->lastMessage().toStdString();
+    EXPECT_TRUE(child<QLabel>(*w, "trackerState")->text().contains("NOT RUNNING"));
+    EXPECT_TRUE(player->playing()) << "the alarm sound plays while the tracker is down during navigation";
+    EXPECT_EQ(player->starts, 1);
+    // Nothing is shown as live, and stays so (no hang: the window keeps refreshing).
+    settle(500);
+    EXPECT_FALSE(w->view3d()->drillVisible());
+    EXPECT_EQ(w->targetView()->stateText().toStdString(), "INVALID");
+    EXPECT_EQ(w->targetView()->numbersText().toStdString(), "--");
+    const auto snap = w->tracking().snapshot();
+    for (const auto& t : snap.tools) EXPECT_FALSE(t.pose.has_value()) << t.name;
+    EXPECT_FALSE(w->statusPanel()->toolText("handpiece").contains(": OK")) << w->statusPanel()->toolText("handpiece").toStdString();
+    EXPECT_EQ(w->statusPanel()->cameraText("middle").toStdString(), "MISSING");
+    shot(*w, "05c_navigate_tracker_lost");
+
+    // Reconnect while the cable is still out: refused again, the alarm stays.
+    w->findChild<QAction*>("reconnectAction")->trigger();
+    WAIT_TRUE(!w->tracking().running(), 5000);
+    WAIT_TRUE(player->playing(), 5000);
+    EXPECT_FALSE(w->view3d()->drillVisible());
+
+    // Cable back in, Reconnect: tracking, guidance and the drill model come back; the sound stops.
+    child<QCheckBox>(*w, "qaDisconnect")->setChecked(false);
+    auto* reconnect = w->findChild<QAction*>("reconnectAction");
+    ASSERT_NE(reconnect, nullptr);
+    reconnect->trigger();
+    WAIT_TRUE(w->tracking().running(), 5000);
+    WAIT_EQ(w->targetView()->stateText(), QString("VALID"), 10000);
+    WAIT_TRUE(w->view3d()->drillVisible(), 5000);
+    WAIT_TRUE(!player->playing(), 5000);
+    EXPECT_GE(player->stops, 1);
+    WAIT_TRUE(!w->statusPanel()->alarmText().contains("TRACKER NOT RUNNING"), 5000);
+    EXPECT_TRUE(child<QLabel>(*w, "trackerState")->text().contains("running"));
+}
+
+TEST(GuiApp, AMissingOrBadAlarmSoundIsAMessageNotACrash) {
+    auto site = qaSite();
+    const fs::path dir = work("sound");
+    site.gui.alarm_sound = (dir / "no-such.wav").string();
+    {
+        auto w = openWindow(site, work("sound-missing-case"));
+        EXPECT_TRUE(w->lastMessage().contains("Alarm sound not available")) << w->lastMessage().toStdString();
+        EXPECT_TRUE(w->lastMessage().contains("no such file")) << w->lastMessage().toStdString();
+        w->alarmSound().setActive(true);  // an alarm with a broken sound: still no crash
+        settle(100);
+        EXPECT_FALSE(w->alarmSound().playing());
+        w->alarmSound().setActive(false);
+    }
+    {
+        std::ofstream(dir / "text.wav") << "this is not a WAV file, just text that is long enough to be read";
+        site.gui.alarm_sound = (dir / "text.wav").string();
+        auto w = openWindow(site, work("sound-bad-case"));
+        EXPECT_TRUE(w->lastMessage().contains("not a WAV file")) << w->lastMessage().toStdString();
+    }
+    {
+        // The generated tone goes through the real player (QSoundEffect): started and stopped with the alarm.
+        writeAlarmTone(dir / "tone.wav");
+        EXPECT_EQ(checkWavFile(dir / "tone.wav"), "");
+        site.gui.alarm_sound = (dir / "tone.wav").string();
+        auto w = openWindow(site, work("sound-ok-case"));
+        EXPECT_FALSE(w->lastMessage().contains("Alarm sound")) << w->lastMessage().toStdString();
+        w->alarmSound().setActive(true);
+        EXPECT_TRUE(w->alarmSound().playing());
+        settle(200);
+        w->alarmSound().setActive(false);
+        EXPECT_FALSE(w->alarmSound().playing());
+    }
 }

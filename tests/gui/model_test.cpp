@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "trident/deviation/deviation.hpp"
@@ -94,6 +95,62 @@ TEST(TrackingService, ABlockedCameraIsReportedAndTheToolsAreDegraded) {
     s = tracking.snapshot();
     EXPECT_EQ(s.cameras.at("right"), CameraStatus::OK);
     EXPECT_EQ(s.tools[0].status, ToolStatus::OK);
+}
+
+TEST(TrackingService, ADisconnectStopsTheThreadWithTheDevicesReasonAndARestartRecovers) {
+    auto site = qaSite();
+    TrackingService tracking(site);
+    auto qa = QaDriver::forSite(site, tracking.instrumentTool(), tracking.referenceTool());
+    ASSERT_TRUE(qa.has_value());
+    ASSERT_TRUE(tracking.start());
+    waitFrames(tracking, 10);
+    qa->disconnectTracker(true);
+    EXPECT_TRUE(qa->trackerDisconnected());
+    for (int i = 0; i < 400 && tracking.running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ASSERT_FALSE(tracking.running());
+    EXPECT_NE(tracking.lastError().find("cable was pulled"), std::string::npos) << tracking.lastError();
+    // At once, not only after the staleness limit: nothing live, no rate.
+    const auto s = tracking.snapshot();
+    EXPECT_DOUBLE_EQ(s.frame_rate_hz, 0.0);
+    for (const auto& t : s.tools) {
+        EXPECT_FALSE(t.pose.has_value()) << t.name;
+        EXPECT_EQ(t.status, ToolStatus::STALE) << t.name;
+        EXPECT_TRUE(t.cameras_used.empty()) << t.name;
+    }
+    bool alarm = false;
+    for (const auto& e : tracking.eventsSince(0)) alarm = alarm || e.event.severity == kernel::Severity::Alarm;
+    EXPECT_TRUE(alarm);
+    qa->disconnectTracker(false);
+    ASSERT_TRUE(tracking.start()) << tracking.lastError();
+    waitFrames(tracking, 10);
+    EXPECT_TRUE(tracking.running());
+    EXPECT_EQ(tracking.snapshot().tools[0].status, ToolStatus::OK);
+}
+
+TEST(SiteGuiSettings, AreReadResolvedAndValidated) {
+    const fs::path dir = workDir("site-gui");
+    const auto load = [&](const std::string& gui) {
+        std::ofstream(dir / "site.json") << R"({"site": "x", "gui": )" + gui + "}";
+        return kernel::loadSiteConfig(dir / "site.json");
+    };
+    const auto none = kernel::loadSiteConfig(fs::path(TRIDENT_SOURCE_DIR) / "resources" / "sites" / "qa_gui.json");
+    EXPECT_FALSE(none.gui.alarm_sound.has_value());
+    auto site = load(R"({"alarm_sound": "sounds/alarm.wav", "alarm_volume": 0.5})");
+    ASSERT_TRUE(site.gui.alarm_sound.has_value());
+    EXPECT_EQ(fs::path(*site.gui.alarm_sound), (fs::absolute(dir) / "sounds" / "alarm.wav").lexically_normal());
+    EXPECT_DOUBLE_EQ(site.gui.alarm_volume, 0.5);
+    EXPECT_EQ(*load(R"({"alarm_sound": "tone"})").gui.alarm_sound, "tone");
+    const auto error = [&](const std::string& gui) {
+        try {
+            load(gui);
+        } catch (const ConfigError& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    EXPECT_NE(error(R"({"alarm_volume": 2})").find("alarm_volume"), std::string::npos) << error(R"({"alarm_volume": 2})");
+    EXPECT_NE(error(R"({"alarm_sound": ""})").find("alarm_sound"), std::string::npos);
+    EXPECT_NE(error(R"({"alarm": "x"})").find("alarm"), std::string::npos);
 }
 
 TEST(TrackingService, AStoppedTrackerIsNeverShownAsLive) {

@@ -4,6 +4,7 @@
 #include <QPalette>
 #include <QElapsedTimer>
 #include <QEventLoop>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -25,7 +26,8 @@ const char* kUsage =
     "  SITE.json            the site configuration (tracker, tools, plugins)\n"
     "  --case DIR           the case folder (created when absent, reopened otherwise)\n"
     "  --benchmark          QA sites: prepare a phantom case, navigate with the simulator for 10 s and print\n"
-    "                       the display frame rate and tracking rates (GUI vs headless) as JSON\n"
+    "                       the display frame rate, tracking rates (GUI vs headless) and the latency from\n"
+    "                       frame capture to the screen as JSON\n"
     "  --screenshot-dir DIR save a screenshot of the window after each completed step\n";
 
 void pump(double seconds) {
@@ -168,6 +170,7 @@ int runApp(int argc, char** argv) {
     }
     window.qa()->wander();
     pump(1.0);
+    window.clearLatencySamples();
     const int frames0 = window.displayFrames();
     const auto track0 = window.tracking().snapshot().frames;
     QElapsedTimer t;
@@ -177,6 +180,22 @@ int runApp(int argc, char** argv) {
     const double fps = (window.displayFrames() - frames0) / secs;
     const double gui_hz = static_cast<double>(window.tracking().snapshot().frames - track0) / secs;
     if (!options->screenshot_dir.empty()) window.saveScreenshot(options->screenshot_dir / "benchmark.png");
+    // Latency percentiles over the drawn frames.
+    const auto stats = [](std::vector<double> v) {
+        nlohmann::json j = {{"samples", v.size()}};
+        if (v.empty()) return j;
+        std::sort(v.begin(), v.end());
+        double sum = 0.0;
+        for (double x : v) sum += x;
+        const auto at = [&](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
+        j["mean"] = sum / static_cast<double>(v.size());
+        j["p50"] = at(0.5);
+        j["p95"] = at(0.95);
+        j["max"] = v.back();
+        return j;
+    };
+    double load[3] = {0, 0, 0};
+    if (getloadavg(load, 3) < 0) load[0] = load[1] = load[2] = -1;
     nlohmann::json out = {{"duration_s", secs},
                           {"display_fps", fps},
                           {"tracking_rate_hz", gui_hz},
@@ -185,6 +204,9 @@ int runApp(int argc, char** argv) {
                           {"tracking_ratio", headless_hz > 0 ? gui_hz / headless_hz : 0.0},
                           {"window", {window.width(), window.height()}},
                           {"surface_triangles", window.view3d()->surfaceTriangles()},
+                          {"latency_to_screen_ms", stats(window.screenLatencySamples())},
+                          {"latency_to_tracking_ms", stats(window.trackingLatencySamples())},
+                          {"load_average", {load[0], load[1], load[2]}},
                           {"display_ok", fps >= 15.0},
                           {"tracking_ok", headless_hz > 0 && gui_hz >= 0.9 * headless_hz}};
     std::cout << out.dump(2) << std::endl;

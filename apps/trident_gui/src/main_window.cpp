@@ -17,6 +17,7 @@
 #include <QProgressBar>
 #include <QPushButton>
 #include <QRadioButton>
+#include <QScrollArea>
 #include <QSplitter>
 #include <QStackedWidget>
 #include <QTableWidget>
@@ -25,10 +26,12 @@
 #include <QTreeWidget>
 #include <QVBoxLayout>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
+#include "trident/instrument_calibration/refusal.hpp"
 #include "trident/phantom/phantom.hpp"
 #include "trident/planning/plan.hpp"
 
@@ -88,6 +91,12 @@ struct MainWindow::Pages {
     QLabel* calibration = nullptr;
     QPushButton* pivot_start = nullptr;
     QPushButton* pivot_stop = nullptr;
+    QComboBox* pivot_target = nullptr;  // 0: mounted drill (tip), 1: short ball drill, 2: long ball drill
+    QDoubleSpinBox* short_length = nullptr;
+    QDoubleSpinBox* long_length = nullptr;
+    QDoubleSpinBox* mounted_length = nullptr;  // 0: the long drill's tip
+    QLabel* axis_drill = nullptr;
+    QPushButton* axis_drill_button = nullptr;
     // Register
     QTableWidget* fiducials = nullptr;
     QLabel* registration = nullptr;
@@ -100,6 +109,7 @@ struct MainWindow::Pages {
     QGroupBox* qa = nullptr;
     QDoubleSpinBox* qa_lateral = nullptr;
     QDoubleSpinBox* qa_angle = nullptr;
+    QCheckBox* qa_disconnect = nullptr;
 };
 
 MainWindow::MainWindow(std::unique_ptr<TrackingService> tracking, const std::filesystem::path& case_dir, QWidget* parent)
@@ -108,6 +118,7 @@ MainWindow::MainWindow(std::unique_ptr<TrackingService> tracking, const std::fil
     setWindowTitle(QString("Trident — %1").arg(QString::fromStdString(tracking_->site().name)));
     std::string why;
     qa_ = QaDriver::forSite(tracking_->site(), tracking_->instrumentTool(), tracking_->referenceTool(), &why);
+    alarm_sound_ = std::make_unique<AlarmSound>(tracking_->site().gui);
     buildUi();
     try {
         case_ = std::make_unique<CaseModel>(case_dir);
@@ -117,6 +128,7 @@ MainWindow::MainWindow(std::unique_ptr<TrackingService> tracking, const std::fil
         if (case_->plan()) onPlanChanged();
         if (case_->instrument()) onInstrumentChanged();
         if (case_->registration().result) onRegistrationChanged();
+        if (case_->verification()) showVerification();
         if (problems.empty() && case_->workflow().next()) {
             say(QString("Case %1").arg(QString::fromStdString(case_dir.string())));
         }
@@ -124,9 +136,32 @@ MainWindow::MainWindow(std::unique_ptr<TrackingService> tracking, const std::fil
         say(QString("Cannot open the case folder: %1").arg(e.what()), true);
     }
     if (!tracking_->start()) say(QString::fromStdString("Tracker not started: " + tracking_->lastError()), true);
+    was_running_ = tracking_->running();
+    if (const auto e = alarm_sound_->error(); !e.empty()) {
+        sound_error_said_ = e;
+        say(QString::fromStdString("Alarm sound not available: " + e + " (alarms are shown, but silent)"), true);
+    }
     if (qa_) qa_->rest();
     refreshSteps();
     if (case_ && case_->workflow().next()) showStep(*case_->workflow().next());
+    view3d_->onPresented([this] {
+        ++display_frames_;
+        const qint64 now_ms = clock_.elapsed();
+        render_times_.push_back(now_ms);
+        while (!render_times_.empty() && now_ms - render_times_.front() > 1000) render_times_.pop_front();
+        // Capture -> on screen, for renders that drew a live pose.
+        if (drawn_frame_) {
+            const double ms =
+                std::chrono::duration<double, std::milli>(SteadyClock::now() - drawn_frame_->first).count();
+            screen_latency_.emplace_back(now_ms, ms);
+            if (latency_samples_.size() < 100000) {
+                latency_samples_.push_back(ms);
+                tracking_latency_samples_.push_back(drawn_frame_->second);
+            }
+            drawn_frame_.reset();
+        }
+        while (!screen_latency_.empty() && now_ms - screen_latency_.front().first > 1000) screen_latency_.pop_front();
+    });
     auto* timer = new QTimer(this);
     timer->setTimerType(Qt::PreciseTimer);
     connect(timer, &QTimer::timeout, this, [this] { refresh(); });
@@ -145,13 +180,15 @@ void MainWindow::say(const QString& text, bool error) {
 void MainWindow::buildUi() {
     auto* toolbar = addToolBar("Tracker");
     toolbar->setObjectName("toolbar");
-    toolbar->addAction("Reconnect tracker", this, [this] {
+    auto* reconnect = toolbar->addAction("Reconnect tracker", this, [this] {
         if (tracking_->start()) {
+            was_running_ = true;
             say("Tracker reconnected");
         } else {
             say(QString::fromStdString("Tracker not started: " + tracking_->lastError()), true);
         }
     });
+    reconnect->setObjectName("reconnectAction");
     toolbar->addAction("Reset 3D view", this, [this] { view3d_->resetCamera(); });
 
     auto* split = new QSplitter(this);
@@ -348,10 +385,20 @@ void MainWindow::buildUi() {
     {
         auto* page = new QWidget;
         auto* v = new QVBoxLayout(page);
-        auto* info = new QLabel("Put the ball drill's tip in the calibration pit and rotate the handpiece about it "
-                                "(cone of about ±20°, all round), then stop.", page);
+        auto* info = new QLabel("Put the drill's ball tip in the calibration pit, record, and rotate the handpiece "
+                                "about it (cone of about ±20°, all round).", page);
         info->setWordWrap(true);
         v->addWidget(info);
+        auto* target_row = new QHBoxLayout;
+        target_row->addWidget(new QLabel("Drill in the chuck:", page));
+        P.pivot_target = new QComboBox(page);
+        P.pivot_target->setObjectName("pivotTarget");
+        P.pivot_target->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+        P.pivot_target->setMinimumContentsLength(16);
+        P.pivot_target->addItems({"mounted drill: tip (axis from the tool file)", "short ball drill (l1): axis",
+                                  "long ball drill (l2): axis"});
+        target_row->addWidget(P.pivot_target, 1);
+        v->addLayout(target_row);
         P.pivot_start = button("Start pivot recording", "pivotStartButton", page);
         P.pivot_stop = button("Stop and calibrate", "pivotStopButton", page);
         P.pivot_stop->setEnabled(false);
@@ -362,18 +409,61 @@ void MainWindow::buildUi() {
         v->addWidget(P.pivot_progress);
         P.pivot_label = new QLabel(page);
         P.pivot_label->setObjectName("pivotLabel");
+        P.pivot_label->setWordWrap(true);
         v->addWidget(P.pivot_label);
         v->addWidget(P.pivot_stop);
+        // Axis and drill (paper eqs. 14-23): pivots of a short and a long ball drill of known lengths.
+        auto* ad = new QGroupBox("Axis and drill: two ball drills (eqs. 14-23)", page);
+        auto* adl = new QVBoxLayout(ad);
+        const auto length = [&](const char* name, double value) {
+            auto* sb = new QDoubleSpinBox(ad);
+            sb->setObjectName(name);
+            sb->setRange(0, 80);
+            sb->setDecimals(1);
+            sb->setSuffix(" mm");
+            sb->setValue(value);
+            return sb;
+        };
+        P.short_length = length("shortLength", 20.0);
+        P.long_length = length("longLength", 32.0);
+        P.mounted_length = length("mountedLength", 0.0);
+        P.mounted_length->setSpecialValueText("= long drill");
+        auto* lengths = new QGridLayout;
+        lengths->addWidget(new QLabel("short l1", ad), 0, 0);
+        lengths->addWidget(P.short_length, 0, 1);
+        lengths->addWidget(new QLabel("long l2", ad), 0, 2);
+        lengths->addWidget(P.long_length, 0, 3);
+        lengths->addWidget(new QLabel("surgery drill l3", ad), 1, 0, 1, 2);
+        lengths->addWidget(P.mounted_length, 1, 3);
+        adl->addLayout(lengths);
+        P.axis_drill = new QLabel("short drill: not recorded\nlong drill: not recorded", ad);
+        P.axis_drill->setObjectName("axisDrillLabel");
+        P.axis_drill->setWordWrap(true);
+        adl->addWidget(P.axis_drill);
+        P.axis_drill_button = button("Calibrate axis and drill", "axisDrillButton", ad);
+        P.axis_drill_button->setEnabled(false);
+        adl->addWidget(P.axis_drill_button);
+        adl->setContentsMargins(6, 4, 6, 4);
+        adl->setSpacing(3);
+        v->addWidget(ad);
         P.calibration = new QLabel(page);
         P.calibration->setObjectName("calibrationResult");
         P.calibration->setWordWrap(true);
         v->addWidget(P.calibration);
         auto* load = button("Load instrument file…", "loadInstrumentButton", page);
-        v->addWidget(load);
-        v->addStretch(1);
         auto* accept = button("Accept calibration", "acceptCalibrationButton", page);
-        v->addWidget(accept);
-        pages_stack_->addWidget(page);
+        auto* buttons = new QHBoxLayout;
+        buttons->addWidget(load);
+        buttons->addWidget(accept);
+        v->addStretch(1);
+        v->addLayout(buttons);
+        // The page is the tallest: it scrolls rather than squeezing its rows on small screens.
+        auto* scroll = new QScrollArea;
+        scroll->setWidget(page);
+        scroll->setWidgetResizable(true);
+        scroll->setFrameShape(QFrame::NoFrame);
+        scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+        pages_stack_->addWidget(scroll);
         connect(P.pivot_start, &QPushButton::clicked, this, [this] {
             tracking_->startRecording();
             pivot_recording_ = true;
@@ -386,20 +476,51 @@ void MainWindow::buildUi() {
             pages_->pivot_start->setEnabled(true);
             pages_->pivot_stop->setEnabled(false);
             const auto rec = tracking_->stopRecording();
-            const ToolDefinition* tool = nullptr;
-            for (const auto& t : tracking_->site().tools) {
-                if (t.name == tracking_->instrumentTool()) tool = &t;
-            }
+            const ToolDefinition* tool = instrumentTool();
             if (!tool) {
                 say("The site has no instrument tool", true);
                 return;
             }
+            const int target = pages_->pivot_target->currentIndex();
             try {
-                case_->calibratePivot(rec.instrument_poses, *tool);
-                onInstrumentChanged();
-                say("Pivot calibrated");
+                if (target == 0) {
+                    case_->calibratePivot(rec.instrument_poses, *tool);
+                    onInstrumentChanged();
+                    say("Pivot calibrated");
+                } else {
+                    const auto which = target == 1 ? BallDrill::SHORT : BallDrill::LONG;
+                    const auto& r = case_->setBallDrillPivot(which, rec.instrument_poses);
+                    say(QString("%1 ball drill calibrated: pivot RMS %2 mm")
+                            .arg(target == 1 ? "Short" : "Long", fmt(r.rms_mm, 3)));
+                    // Next: the long drill after the short one.
+                    if (target == 1 && !case_->ballDrillPivot(BallDrill::LONG)) pages_->pivot_target->setCurrentIndex(2);
+                }
             } catch (const std::exception& e) {
                 say(QString("Pivot calibration refused: %1").arg(e.what()), true);
+            }
+            const auto line = [&](BallDrill b, const char* name) {
+                const auto& p = case_->ballDrillPivot(b);
+                return p ? QString("%1: %2 mm, RMS %3").arg(name, fmt(p->tip_offset_mm), fmt(p->rms_mm, 3))
+                         : QString("%1: not recorded").arg(name);
+            };
+            pages_->axis_drill->setText(line(BallDrill::SHORT, "short") + "\n" + line(BallDrill::LONG, "long"));
+            pages_->axis_drill_button->setEnabled(case_->ballDrillPivot(BallDrill::SHORT) &&
+                                                  case_->ballDrillPivot(BallDrill::LONG));
+        });
+        connect(P.axis_drill_button, &QPushButton::clicked, this, [this] {
+            const ToolDefinition* tool = instrumentTool();
+            if (!tool) return say("The site has no instrument tool", true);
+            AxisDrillSettings settings;
+            settings.short_length_mm = pages_->short_length->value();
+            settings.long_length_mm = pages_->long_length->value();
+            if (pages_->mounted_length->value() > 0) settings.mounted_length_mm = pages_->mounted_length->value();
+            try {
+                const auto& r = case_->calibrateAxisAndDrill(settings, *tool);
+                onInstrumentChanged();
+                say(QString("Axis and drill calibrated: tip distance %1 mm (length mismatch %2 mm), drill fit %3 mm")
+                        .arg(fmt(r.axis.tip_distance_mm), fmt(r.axis.length_mismatch_mm, 3), fmt(r.drill.fre_mm, 3)));
+            } catch (const std::exception& e) {
+                say(QString("Axis and drill calibration refused: %1").arg(e.what()), true);
             }
         });
         connect(load, &QPushButton::clicked, this, [this] {
@@ -415,6 +536,7 @@ void MainWindow::buildUi() {
         connect(accept, &QPushButton::clicked, this, [this] {
             try {
                 case_->completeCalibration();
+                say(QString("Instrument saved to %1").arg(QString::fromStdString(case_->instrumentFile().string())));
                 stepDone(Step::CALIBRATE_INSTRUMENT);
             } catch (const std::exception& e) {
                 say(e.what(), true);
@@ -533,6 +655,7 @@ void MainWindow::buildUi() {
                     T.setItem(i, 0, new QTableWidgetItem(rows[static_cast<std::size_t>(i)].first));
                     T.setItem(i, 1, new QTableWidgetItem(rows[static_cast<std::size_t>(i)].second));
                 }
+                showVerification();
                 say("Deviation report computed from the navigated drill path");
             } catch (const std::exception& e) {
                 say(e.what(), true);
@@ -555,6 +678,8 @@ void MainWindow::buildUi() {
         auto* g = new QGridLayout(P.qa);
         auto* rest = button("Rest", "qaRest", P.qa);
         auto* pivot = button("Pivot in pit", "qaPivot", P.qa);
+        auto* pivot_short = button("Pivot short drill", "qaPivotShort", P.qa);
+        auto* pivot_long = button("Pivot long drill", "qaPivotLong", P.qa);
         auto* touch = button("Touch fiducial", "qaTouch", P.qa);
         auto* hover = button("Hover over entry", "qaHover", P.qa);
         auto* drill = button("Drill along plan", "qaDrill", P.qa);
@@ -574,6 +699,20 @@ void MainWindow::buildUi() {
         g->addWidget(new QLabel("drill error: lateral", P.qa), 2, 0);
         g->addWidget(P.qa_lateral, 2, 1);
         g->addWidget(P.qa_angle, 2, 2);
+        g->addWidget(pivot_short, 4, 0);
+        g->addWidget(pivot_long, 4, 1);
+        P.qa_disconnect = new QCheckBox("unplug tracker", P.qa);
+        P.qa_disconnect->setObjectName("qaDisconnect");
+        g->addWidget(P.qa_disconnect, 4, 2);
+        connect(P.qa_disconnect, &QCheckBox::toggled, this, [this](bool on) {
+            if (qa_) qa_->disconnectTracker(on);
+        });
+        // The QA hand puts a ball drill of length l in the chuck: its tip is (l - l3) along the true axis
+        // from the true tip of the mounted drill (length l3: the surgery drill, or the long one).
+        connect(pivot_short, &QPushButton::clicked, this,
+                [this] { qa_->pivot(25.0, 3.0, pages_->short_length->value() - mountedLength()); });
+        connect(pivot_long, &QPushButton::clicked, this,
+                [this] { qa_->pivot(25.0, 3.0, pages_->long_length->value() - mountedLength()); });
         int col = 0;
         for (const char* cam : {"left", "middle", "right"}) {
             auto* cb = new QCheckBox(QString("block %1").arg(cam), P.qa);
@@ -686,6 +825,8 @@ void MainWindow::showStep(Step step) {
         return;
     }
     current_ = step;
+    // The verify step looks at the drilled hole inside the bone and the plan.
+    view3d_->setSeeThrough(step == Step::VERIFY);
     step_list_->blockSignals(true);
     step_list_->setCurrentRow(static_cast<int>(step));
     step_list_->blockSignals(false);
@@ -776,7 +917,7 @@ void MainWindow::onPlanChanged() {
 void MainWindow::onInstrumentChanged() {
     const auto& ins = case_->instrument();
     if (!ins) return;
-    QString text = QString("Instrument '%1' on tool '%2'\nTip %3 mm, axis %4")
+    QString text = QString("Instrument '%1' on '%2'\nTip %3 mm\nAxis %4")
                        .arg(QString::fromStdString(ins->name), QString::fromStdString(ins->tool), fmt(ins->tip_mm),
                             QString("(%1, %2, %3)").arg(fmt(ins->axis.x(), 3), fmt(ins->axis.y(), 3), fmt(ins->axis.z(), 3)));
     if (const auto& p = case_->pivot()) {
@@ -787,7 +928,37 @@ void MainWindow::onInstrumentChanged() {
                     .arg(fmt(p->rotation_spread.max_deg, 1));
         for (const auto& w : p->warnings) text += "\nwarning: " + QString::fromStdString(w);
     }
+    if (const auto& ad = case_->axisDrill()) {
+        text += QString("\nBall drills %1 / %2 mm: tips %3 mm apart (mismatch %4)")
+                    .arg(fmt(ad->settings.short_length_mm, 1), fmt(ad->settings.long_length_mm, 1),
+                         fmt(ad->axis.tip_distance_mm), fmt(ad->axis.length_mismatch_mm, 3));
+        text += QString("\nDrill model fit %1 mm (eqs. 21-23)").arg(fmt(ad->drill.fre_mm, 3));
+        for (const auto& w : ad->axis.warnings) text += "\nwarning: " + QString::fromStdString(w);
+    }
     pages_->calibration->setText(text);
+}
+
+const ToolDefinition* MainWindow::instrumentTool() const {
+    for (const auto& t : tracking_->site().tools) {
+        if (t.name == tracking_->instrumentTool()) return &t;
+    }
+    return nullptr;
+}
+
+double MainWindow::mountedLength() const {
+    return pages_->mounted_length->value() > 0 ? pages_->mounted_length->value() : pages_->long_length->value();
+}
+
+void MainWindow::showVerification() {
+    const auto& v = case_->verification();
+    if (!v) {
+        view3d_->setDrilledPath(std::nullopt);
+        return;
+    }
+    view3d_->setDrilledPath(std::make_pair(v->actual_entry_mm, v->actual_apex_mm), case_->drilledPath());
+    // From the side of the planned axis, entry up: the hole and the plan side by side.
+    const Eigen::Vector3d axis = (case_->plan()->apex_mm - case_->plan()->entry_mm).normalized();
+    view3d_->focusOn(0.5 * (v->actual_entry_mm + v->actual_apex_mm), 35.0, axis);
 }
 
 void MainWindow::onRegistrationChanged() {
@@ -833,6 +1004,7 @@ void MainWindow::startNavigation() {
         return;
     }
     tracking_->clearDrilledPath();
+    view3d_->setDrilledPath(std::nullopt);
     tracking_->setNavigator(std::move(nav));
     say("Navigating");
 }
@@ -859,8 +1031,37 @@ double MainWindow::displayFps() const {
     return n;
 }
 
+double MainWindow::screenLatencyMs() const {
+    const qint64 now = clock_.elapsed();
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& [t, ms] : screen_latency_) {
+        if (now - t > 1000) continue;  // nothing live drawn lately (e.g. the tracker is down): no figure
+        sum += ms;
+        ++n;
+    }
+    return n > 0 ? sum / n : -1.0;
+}
+
 void MainWindow::refresh() {
     const auto snap = tracking_->snapshot();
+    if (was_running_ && !snap.running) {
+        say(QString::fromStdString("Tracker lost: " + (snap.error.empty() ? std::string("stopped") : snap.error) +
+                                   ". Poses are no longer live; check the tracker's cable and power, then press "
+                                   "\"Reconnect tracker\"."),
+            true);
+    }
+    was_running_ = snap.running;
+    // The alarm sound: while navigating, with an alarm of the navigation engine or the tracker down.
+    bool alarm = false;
+    if (tracking_->navigating()) {
+        alarm = !snap.running;
+        if (snap.navigation) {
+            alarm = alarm || snap.navigation->state == navigation::GuidanceState::INVALID;
+            for (const auto& a : snap.navigation->alarms) alarm = alarm || a.severity == kernel::Severity::Alarm;
+        }
+    }
+    alarm_sound_->setActive(alarm);
     const registration::PairedResult* reg =
         case_ && case_->registration().result ? &*case_->registration().result : nullptr;
     // The drill in the image frame: only from fresh, usable poses of both tools.
@@ -868,7 +1069,9 @@ void MainWindow::refresh() {
     const auto* hp = snap.tool(tracking_->instrumentTool());
     const auto* ref = snap.tool(tracking_->referenceTool());
     const bool nav_invalid = snap.navigation && snap.navigation->state == navigation::GuidanceState::INVALID;
-    if (case_ && reg && case_->instrument() && hp && ref && hp->pose && ref->pose && snap.running && !nav_invalid) {
+    // (Not in the verify step: the drilled hole is what is looked at there.)
+    if (case_ && reg && case_->instrument() && hp && ref && hp->pose && ref->pose && snap.running && !nav_invalid &&
+        current_ != Step::VERIFY) {
         DrillPose d;
         d.instrument_to_image = Eigen::Isometry3d(reg->moving_to_fixed.matrix()) * ref->pose->inverse() * *hp->pose;
         d.tip_mm = case_->instrument()->tip_mm;
@@ -880,8 +1083,13 @@ void MainWindow::refresh() {
     if (drill && (current_ == Step::NAVIGATE || current_ == Step::REGISTER)) {
         const Eigen::Vector3d tip = drill->instrument_to_image * drill->tip_mm;
         const Eigen::Vector3d axis = (drill->instrument_to_image.linear() * drill->axis).normalized();
-        // The slices follow the tip at half the display rate (reslicing three planes costs ~5 ms).
-        if (status_tick_ % 2 == 0) {
+        // The slices and the panoramic follow the tip at most at half the display rate, and only when the tip
+        // moved by more than a slice pixel (0.17 mm) or the axis by 0.5 deg: reslicing three planes and
+        // repainting them costs more than the 3D render.
+        const bool moved = !slice_tip_ || (tip - slice_tip_->first).norm() > 0.2 ||
+                           axis.dot(slice_tip_->second) < std::cos(0.5 * 3.14159265358979 / 180.0);
+        if (status_tick_ % 2 == 0 && moved) {
+            slice_tip_ = std::make_pair(tip, axis);
             for (auto* s : slices_) {
                 if (current_ == Step::NAVIGATE) s->setCenter(tip);
                 s->setTip(std::make_pair(tip, axis));
@@ -889,6 +1097,7 @@ void MainWindow::refresh() {
             panoramic_->setTip(tip);
         }
     } else {
+        slice_tip_.reset();
         for (auto* s : slices_) s->setTip(std::nullopt);
         panoramic_->setTip(std::nullopt);
     }
@@ -896,13 +1105,20 @@ void MainWindow::refresh() {
     if (case_ && case_->plan()) planned = navigation::PlannedAxis{case_->plan()->entry_mm, case_->plan()->apex_mm};
     target_->setGuidance(snap.navigation, planned ? &*planned : nullptr);
     if (view3d_->renderIfChanged()) {
-        ++display_frames_;
-        render_times_.push_back(clock_.elapsed());
-        while (!render_times_.empty() && clock_.elapsed() - render_times_.front() > 1000) render_times_.pop_front();
+        // The pose of this snapshot's frame is drawn; its latency is taken when the render is on screen.
+        if (drill && snap.frame_time != SteadyClock::time_point{}) {
+            drawn_frame_ = std::make_pair(snap.frame_time, snap.latency_ms);
+        } else {
+            drawn_frame_.reset();
+        }
     }
     // Slow-changing panels at ~6 Hz.
     if (++status_tick_ % 10 == 0) {
-        status_->update(snap, displayFps());
+        status_->update(snap, displayFps(), screenLatencyMs());
+        if (const auto e = alarm_sound_->error(); !e.empty() && e != sound_error_said_) {
+            sound_error_said_ = e;
+            say(QString::fromStdString("Alarm sound not available: " + e + " (alarms are shown, but silent)"), true);
+        }
         const auto events = tracking_->eventsSince(event_seq_);
         if (!events.empty()) event_seq_ = events.back().seq;
         status_->addEvents(events);
@@ -944,7 +1160,7 @@ void MainWindow::refresh() {
 
 bool MainWindow::saveScreenshot(const std::filesystem::path& file) {
     refresh();
-    status_->update(tracking_->snapshot(), displayFps());
+    status_->update(tracking_->snapshot(), displayFps(), screenLatencyMs());
     status_->addEvents(tracking_->eventsSince(event_seq_));
     if (const auto events = tracking_->eventsSince(event_seq_); !events.empty()) event_seq_ = events.back().seq;
     QApplication::processEvents();  // lays out rows the status panel just added

@@ -7,8 +7,10 @@
 #include <deque>
 #include <filesystem>
 #include <memory>
+#include <vector>
 #include <optional>
 
+#include "alarm_sound.hpp"
 #include "panels.hpp"
 #include "trident/gui/case_model.hpp"
 #include "trident/gui/qa_driver.hpp"
@@ -43,9 +45,21 @@ public:
     QString lastMessage() const { return last_message_; }
     bool saveScreenshot(const std::filesystem::path& file);
     void setScreenshotDir(const std::filesystem::path& dir) { screenshot_dir_ = dir; }
-    // Display updates (3D renders) per second over the last second.
+    // Display frames per second over the last second: 3D renders that reached the screen.
     double displayFps() const;
     int displayFrames() const { return display_frames_; }
+    // Latency to the screen: from a frame's capture to the 3D render that drew its pose (ms); the mean over the
+    // last second (-1: none), and every sample since the last clear (benchmarks).
+    double screenLatencyMs() const;
+    const std::vector<double>& screenLatencySamples() const { return latency_samples_; }
+    // Capture -> processed by the tracking thread, for the same frames.
+    const std::vector<double>& trackingLatencySamples() const { return tracking_latency_samples_; }
+    void clearLatencySamples() {
+        latency_samples_.clear();
+        tracking_latency_samples_.clear();
+    }
+    // The alarm sound (silent unless the site configures one); active while a navigation alarm is.
+    AlarmSound& alarmSound() { return *alarm_sound_; }
     void refresh();
 
     // Benchmarks: makes a phantom case ready to navigate through the model and the QA driver (no widgets).
@@ -61,6 +75,9 @@ private:
     void onRegistrationChanged();
     void startNavigation();
     void finishNavigation();
+    void showVerification();
+    const ToolDefinition* instrumentTool() const;
+    double mountedLength() const;
     void stepDone(navigation::Step step);
     void waitFrames(int frames);
 
@@ -77,6 +94,14 @@ private:
     QListWidget* step_list_ = nullptr;
     QStackedWidget* pages_stack_ = nullptr;
     std::unique_ptr<Pages> pages_;
+    std::unique_ptr<AlarmSound> alarm_sound_;
+    bool was_running_ = false;
+    std::string sound_error_said_;
+    std::deque<std::pair<qint64, double>> screen_latency_;
+    std::vector<double> latency_samples_, tracking_latency_samples_;
+    // The frame whose pose the last render drew (capture time, tracking latency), until it is on screen.
+    std::optional<std::pair<SteadyClock::time_point, double>> drawn_frame_;
+    std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> slice_tip_;  // tip and axis the slices show
     navigation::Step current_ = navigation::Step::LOAD_IMAGE;
     QString last_message_;
     std::filesystem::path screenshot_dir_;

@@ -22,6 +22,11 @@ QColor stateColour(const QString& state) {
     return QColor(200, 40, 40);
 }
 
+// Re-styling re-polishes the widget and relayouts its parent: only when the sheet changes.
+void restyle(QWidget* w, const QString& sheet) {
+    if (w->styleSheet() != sheet) w->setStyleSheet(sheet);
+}
+
 }  // namespace
 
 TargetView::TargetView(QWidget* parent) : QWidget(parent) {
@@ -40,6 +45,18 @@ void TargetView::setGuidance(const std::optional<navigation::NavigationFrame>& f
         state_ = stateName(frame->state);
         reason_ = QString::fromStdString(frame->reason);
     }
+    // Repaint only when the picture changes: the state, the numbers as shown, the dot and the axis line
+    // (0.05 mm is a fraction of a pixel at 4 mm to the ring).
+    QString key = state_ + "|" + reason_;
+    if (frame_ && frame_->guidance && frame_->state != navigation::GuidanceState::INVALID && plan_) {
+        const auto& g = *frame_->guidance;
+        const Eigen::Vector3d off = g.tip_mm - plan_->entry_mm;
+        const auto q = [](double v) { return QString::number(std::lround(v / 0.05)); };
+        key += "|" + numbersText() + "|" + q(off.x()) + q(off.y()) + q(off.z()) + "|" + q(g.axis.x() * 10.0) +
+               q(g.axis.y() * 10.0) + q(g.axis.z() * 10.0) + "|" + q(g.depth_mm);
+    }
+    if (key == drawn_) return;
+    drawn_ = key;
     update();
 }
 
@@ -148,6 +165,7 @@ PanoramicView::PanoramicView(QWidget* parent) : QWidget(parent) {
 void PanoramicView::setPanoramic(std::optional<Panoramic> pano) {
     pano_ = std::move(pano);
     image_ = QImage();
+    scaled_ = QPixmap();
     if (pano_) {
         image_ = QImage(pano_->width, pano_->height, QImage::Format_Grayscale8);
         for (int r = 0; r < pano_->height; ++r) {
@@ -198,7 +216,10 @@ void PanoramicView::paintEvent(QPaintEvent*) {
         return;
     }
     const QRectF r = fitted(this, image_);
-    p.drawImage(r, image_);
+    if (scaled_.size() != r.size().toSize()) {
+        scaled_ = QPixmap::fromImage(image_.scaled(r.size().toSize(), Qt::IgnoreAspectRatio, Qt::SmoothTransformation));
+    }
+    p.drawPixmap(r.topLeft(), scaled_);
     p.setRenderHint(QPainter::Antialiasing);
     if (plan_) {
         p.setPen(QPen(QColor(60, 200, 255), 3));
@@ -277,15 +298,19 @@ QLabel* StatusPanel::row(std::map<std::string, QLabel*>& rows, std::map<std::str
     return text;
 }
 
-void StatusPanel::update(const TrackingSnapshot& s, double display_fps) {
+void StatusPanel::update(const TrackingSnapshot& s, double display_fps, double screen_latency_ms) {
     auto* style = QApplication::style();
-    const auto setIcon = [&](QLabel* l, QStyle::StandardPixmap pm) { l->setPixmap(style->standardIcon(pm).pixmap(20, 20)); };
+    const auto setIcon = [&](QLabel* l, QStyle::StandardPixmap pm) {
+        if (l->property("icon").toInt() == static_cast<int>(pm) + 1) return;  // only when the status changed
+        l->setProperty("icon", static_cast<int>(pm) + 1);
+        l->setPixmap(style->standardIcon(pm).pixmap(20, 20));
+    };
     if (!s.running) {
         tracker_->setText("<b>Tracker: NOT RUNNING</b><br>" + QString::fromStdString(s.error).toHtmlEscaped());
-        tracker_->setStyleSheet("color: #ff6060;");
+        restyle(tracker_, "color: #ff6060;");
     } else {
         tracker_->setText(QString("Tracker: running, %1 frames").arg(s.frames));
-        tracker_->setStyleSheet("");
+        restyle(tracker_, "");
     }
     for (const auto& [name, status] : s.cameras) {
         QLabel* text = row(camera_rows_, camera_icons_, cameras_box_, name);
@@ -295,7 +320,7 @@ void StatusPanel::update(const TrackingSnapshot& s, double display_fps) {
         setIcon(camera_icons_[name], status == CameraStatus::OK        ? QStyle::SP_DialogApplyButton
                                      : status == CameraStatus::BLOCKED ? QStyle::SP_MessageBoxWarning
                                                                        : QStyle::SP_MessageBoxCritical);
-        text->setStyleSheet(status == CameraStatus::OK ? "color: #60d060;" : "color: #ffb040;");
+        restyle(text, status == CameraStatus::OK ? "color: #60d060;" : "color: #ffb040;");
     }
     for (const auto& t : s.tools) {
         QLabel* text = row(tool_rows_, tool_icons_, tools_box_, t.name);
@@ -310,11 +335,13 @@ void StatusPanel::update(const TrackingSnapshot& s, double display_fps) {
         setIcon(tool_icons_[t.name], ok ? QStyle::SP_DialogApplyButton
                                      : usable ? QStyle::SP_MessageBoxWarning
                                               : QStyle::SP_MessageBoxCritical);
-        text->setStyleSheet(ok ? "color: #60d060;" : usable ? "color: #ffb040;" : "color: #ff6060;");
+        restyle(text, ok ? "color: #60d060;" : usable ? "color: #ffb040;" : "color: #ff6060;");
     }
-    rates_->setText(QString("Tracking %1 Hz (nominal %2)\nLatency %3 ms\n3D view %4 renders/s (on change)")
+    rates_->setText(QString("Tracking %1 Hz (nominal %2)\nLatency to screen %3 ms\nLatency to tracking %4 ms\n"
+                            "Display %5 fps (3D on change)")
                         .arg(s.frame_rate_hz, 0, 'f', 1)
                         .arg(s.nominal_rate_hz, 0, 'f', 0)
+                        .arg(screen_latency_ms < 0 ? QString("--") : QString::number(screen_latency_ms, 'f', 1))
                         .arg(s.latency_ms < 0 ? 0.0 : s.latency_ms, 0, 'f', 1)
                         .arg(display_fps, 0, 'f', 1));
     QStringList alarms;
@@ -331,10 +358,10 @@ void StatusPanel::update(const TrackingSnapshot& s, double display_fps) {
     alarms.removeDuplicates();
     if (alarms.isEmpty()) {
         alarm_->setText("No alarms");
-        alarm_->setStyleSheet("background: #1d3a24; color: #a0e0a0; padding: 6px; border-radius: 4px;");
+        restyle(alarm_, "background: #1d3a24; color: #a0e0a0; padding: 6px; border-radius: 4px;");
     } else {
         alarm_->setText("⚠ " + alarms.join("\n⚠ "));
-        alarm_->setStyleSheet("background: #a01818; color: white; padding: 6px; border-radius: 4px;");
+        restyle(alarm_, "background: #a01818; color: white; padding: 6px; border-radius: 4px;");
     }
 }
 

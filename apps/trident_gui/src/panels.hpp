@@ -2,6 +2,7 @@
 // Qt-only panels: the target view down the planned axis, and the tracking status panel.
 #include <QLabel>
 #include <QListWidget>
+#include <QPixmap>
 #include <QWidget>
 #include <map>
 #include <optional>
@@ -30,6 +31,7 @@ private:
     std::optional<navigation::NavigationFrame> frame_;
     std::optional<navigation::PlannedAxis> plan_;
     QString state_ = "NO GUIDANCE", reason_;
+    QString drawn_;  // what the last repaint showed, to skip repaints that would look the same
 };
 
 // The panoramic reformat along the fitted arch, with the plan and the drill tip projected onto it.
@@ -50,12 +52,14 @@ private:
     QImage image_;
     std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> plan_;
     std::optional<Eigen::Vector3d> tip_;
+    QPixmap scaled_;  // the reformat scaled to the widget, rebuilt on resize
 };
 
 class StatusPanel : public QWidget {
 public:
     explicit StatusPanel(QWidget* parent = nullptr);
-    void update(const TrackingSnapshot& s, double display_fps);
+    // `screen_latency_ms`: capture -> drawn on screen, mean over the last second (-1: nothing drawn).
+    void update(const TrackingSnapshot& s, double display_fps, double screen_latency_ms = -1.0);
     void setRegistration(std::optional<double> fre_rms_mm, std::optional<double> tre_mm);
     void addEvents(const std::vector<TrackingService::LoggedEvent>& events);
     // "OK" / "BLOCKED" / "MISSING" as shown for a camera (empty when unknown).

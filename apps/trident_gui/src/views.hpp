@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "trident/sdk/planner.hpp"
@@ -37,12 +38,29 @@ public:
     void setPlan(const std::optional<ImplantPlan>& plan);
     // The live drill model; nullopt hides it (no usable, fresh pose: never shown as live).
     void setDrill(const std::optional<DrillPose>& drill);
+    // The drilled hole (verify step): its fitted axis from the actual entry to the actual apex, and the
+    // navigated tip positions it was fitted to; nullopt hides both.
+    void setDrilledPath(const std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& entry_apex_mm,
+                        const std::vector<Eigen::Vector3d>& points_mm = {});
+    // The drilled axis as drawn: the endpoints read back from its actor's matrix (nullopt when hidden).
+    std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> drilledAxisActor() const;
+    std::size_t drilledPointsShown() const;
     // Reference template markers in the image frame (after registration); empty hides them.
     void setReference(const std::vector<Eigen::Vector3d>& markers_mm);
     void resetCamera();
+    // Looks at `center_mm` with about `size_mm` across the view: from the current direction, or, given a
+    // `side_of` axis, from the side of it (perpendicular, closest to the current direction) with it pointing down.
+    void focusOn(const Eigen::Vector3d& center_mm, double size_mm,
+                 const std::optional<Eigen::Vector3d>& side_of = std::nullopt);
+    // See-through mode (verify step): the bone surface and the planned implant more transparent, so that the
+    // drilled hole inside them shows.
+    void setSeeThrough(bool on);
     // Renders when something changed since the last render; returns whether it rendered.
     bool renderIfChanged();
     int renders() const;
+    // Called when a new render reached the screen (the window's composition swapped its buffers).
+    void onPresented(std::function<void()> handler);
+    int presented() const;
     std::size_t surfaceTriangles() const;
     // Display position (Qt widget pixels, origin top left) of an image-frame point.
     QPointF project(const Eigen::Vector3d& p_mm) const;

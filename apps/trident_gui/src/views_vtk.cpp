@@ -9,6 +9,7 @@
 #include <vtkActor.h>
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
+#include <vtkCellArray.h>
 #include <vtkCylinderSource.h>
 #include <vtkFlyingEdges3D.h>
 #include <vtkGenericOpenGLRenderWindow.h>
@@ -19,6 +20,7 @@
 #include <vtkMatrix4x4.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
+#include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkPolyDataNormals.h>
@@ -135,14 +137,22 @@ struct View3D::Impl {
     vtkNew<vtkRenderer> renderer;
     vtkNew<vtkCylinderSource> cylinder;
     vtkNew<vtkSphereSource> sphere;
-    vtkSmartPointer<vtkActor> surface, plan, drill_bit, drill_head, drill_tip;
+    vtkSmartPointer<vtkActor> surface, plan, drill_bit, drill_head, drill_tip, drilled, drilled_points;
+    vtkNew<vtkPolyData> drilled_cloud;
+    std::size_t drilled_count = 0;
     std::vector<vtkSmartPointer<vtkActor>> fiducials, reference;
     std::shared_ptr<VtkVolume> volume;
     bool dirty = true;
     int renders = 0;
     std::size_t triangles = 0;
     std::optional<Eigen::Vector3d> tip;
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+    bool degraded = false;
     vtkNew<vtkCallbackCommand> counter;
+    bool pending = false;  // rendered, not yet on screen
+    bool see_through = false;
+    int presented = 0;
+    std::function<void()> on_presented;
 
     vtkSmartPointer<vtkActor> sphereActor(const Eigen::Vector3d& p, double radius, double r, double g, double b) {
         auto a = actorFor(sphere, r, g, b);
@@ -186,13 +196,33 @@ View3D::View3D(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()) 
     d_->drill_bit = actorFor(d_->cylinder, 0.9, 0.9, 0.3);
     d_->drill_head = actorFor(d_->cylinder, 0.75, 0.75, 0.8);
     d_->drill_tip = actorFor(d_->sphere, 1.0, 0.3, 0.2);
-    for (auto* a : {d_->plan.Get(), d_->drill_bit.Get(), d_->drill_head.Get(), d_->drill_tip.Get()}) {
+    d_->drilled = actorFor(d_->cylinder, 1.0, 0.35, 0.05);
+    d_->drilled->GetProperty()->SetAmbient(0.4);
+    {
+        vtkNew<vtkPolyDataMapper> mapper;
+        mapper->SetInputData(d_->drilled_cloud);
+        mapper->ScalarVisibilityOff();
+        d_->drilled_points = vtkSmartPointer<vtkActor>::New();
+        d_->drilled_points->SetMapper(mapper);
+        d_->drilled_points->GetProperty()->SetColor(1.0, 0.85, 0.2);
+        d_->drilled_points->GetProperty()->SetPointSize(4);
+    }
+    for (auto* a : {d_->plan.Get(), d_->drill_bit.Get(), d_->drill_head.Get(), d_->drill_tip.Get(), d_->drilled.Get(),
+                    d_->drilled_points.Get()}) {
         a->VisibilityOff();
         d_->renderer->AddActor(a);
     }
     d_->counter->SetClientData(&d_->renders);
     d_->counter->SetCallback([](vtkObject*, unsigned long, void* client, void*) { ++*static_cast<int*>(client); });
     d_->window->AddObserver(vtkCommand::EndEvent, d_->counter);
+    // Qt composes the top-level window (this view's framebuffer with the raster widgets) and swaps: only
+    // then is a render on screen.
+    connect(d_->widget, &QOpenGLWidget::frameSwapped, this, [this] {
+        if (!d_->pending) return;
+        d_->pending = false;
+        ++d_->presented;
+        if (d_->on_presented) d_->on_presented();
+    });
 }
 
 View3D::~View3D() = default;
@@ -211,7 +241,7 @@ void View3D::setVolume(std::shared_ptr<VtkVolume> volume) {
         d_->surface = vtkSmartPointer<vtkActor>::New();
         d_->surface->SetMapper(mapper);
         d_->surface->GetProperty()->SetColor(0.93, 0.88, 0.78);
-        d_->surface->GetProperty()->SetOpacity(0.6);
+        d_->surface->GetProperty()->SetOpacity(d_->see_through ? 0.25 : 0.6);
         d_->renderer->AddActor(d_->surface);
     }
     resetCamera();
@@ -246,6 +276,13 @@ void View3D::setDrill(const std::optional<DrillPose>& drill) {
     }
     const Eigen::Vector3d tip = drill->instrument_to_image * drill->tip_mm;
     const Eigen::Vector3d axis = (drill->instrument_to_image.linear() * drill->axis).normalized();
+    // Below a hundredth of a pixel at the usual zoom (tracking noise of a still hand): no new render.
+    if (d_->drill_bit->GetVisibility() && d_->tip && (tip - *d_->tip).norm() < 0.02 && axis.dot(d_->axis) > 1.0 - 1e-8 &&
+        drill->degraded == d_->degraded) {
+        return;
+    }
+    d_->axis = axis;
+    d_->degraded = drill->degraded;
     const Eigen::Vector3d chuck = tip - 22.0 * axis, head = chuck - 30.0 * axis;
     place(d_->drill_bit, tip, chuck, 1.0);
     place(d_->drill_head, chuck, head, 6.0);
@@ -260,6 +297,42 @@ void View3D::setDrill(const std::optional<DrillPose>& drill) {
     d_->tip = tip;
     d_->dirty = true;
 }
+
+void View3D::setDrilledPath(const std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& entry_apex,
+                            const std::vector<Eigen::Vector3d>& points) {
+    d_->dirty = true;
+    if (!entry_apex) {
+        d_->drilled->VisibilityOff();
+        d_->drilled_points->VisibilityOff();
+        d_->drilled_count = 0;
+        return;
+    }
+    place(d_->drilled, entry_apex->first, entry_apex->second, 0.5);
+    d_->drilled->VisibilityOn();
+    vtkNew<vtkPoints> pts;
+    vtkNew<vtkCellArray> verts;
+    for (const auto& p : points) {
+        const vtkIdType id = pts->InsertNextPoint(p.x(), p.y(), p.z());
+        verts->InsertNextCell(1, &id);
+    }
+    d_->drilled_cloud->SetPoints(pts);
+    d_->drilled_cloud->SetVerts(verts);
+    d_->drilled_cloud->Modified();
+    d_->drilled_count = points.size();
+    d_->drilled_points->SetVisibility(points.empty() ? 0 : 1);
+}
+
+std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> View3D::drilledAxisActor() const {
+    if (!d_->drilled->GetVisibility() || !d_->drilled->GetUserMatrix()) return std::nullopt;
+    const auto end = [&](double y) {
+        double in[4] = {0.0, y, 0.0, 1.0}, out[4];
+        d_->drilled->GetUserMatrix()->MultiplyPoint(in, out);
+        return Eigen::Vector3d(out[0], out[1], out[2]);
+    };
+    return std::make_pair(end(-0.5), end(0.5));
+}
+
+std::size_t View3D::drilledPointsShown() const { return d_->drilled_points->GetVisibility() ? d_->drilled_count : 0; }
 
 void View3D::setReference(const std::vector<Eigen::Vector3d>& markers) {
     for (auto& a : d_->reference) d_->renderer->RemoveActor(a);
@@ -279,13 +352,43 @@ void View3D::resetCamera() {
     d_->dirty = true;
 }
 
+void View3D::focusOn(const Eigen::Vector3d& c, double size_mm, const std::optional<Eigen::Vector3d>& side_of) {
+    auto* cam = d_->renderer->GetActiveCamera();
+    double raw[3];
+    cam->GetDirectionOfProjection(raw);
+    Eigen::Vector3d dop(raw[0], raw[1], raw[2]);
+    if (side_of && side_of->norm() > 1e-9) {
+        const Eigen::Vector3d a = side_of->normalized();
+        const Eigen::Vector3d side = dop - dop.dot(a) * a;
+        dop = side.norm() > 1e-3 ? Eigen::Vector3d(side.normalized()) : Eigen::Vector3d(a.unitOrthogonal());
+        cam->SetViewUp(-a.x(), -a.y(), -a.z());
+    }
+    const double distance = size_mm / (2.0 * std::tan(cam->GetViewAngle() * 3.14159265358979 / 360.0));
+    cam->SetFocalPoint(c.x(), c.y(), c.z());
+    cam->SetPosition(c.x() - distance * dop.x(), c.y() - distance * dop.y(), c.z() - distance * dop.z());
+    cam->OrthogonalizeViewUp();
+    d_->dirty = true;
+}
+
+void View3D::setSeeThrough(bool on) {
+    if (d_->see_through == on) return;
+    d_->see_through = on;
+    if (d_->surface) d_->surface->GetProperty()->SetOpacity(on ? 0.25 : 0.6);
+    d_->plan->GetProperty()->SetOpacity(on ? 0.25 : 0.6);
+    d_->dirty = true;
+}
+
 bool View3D::renderIfChanged() {
     if (!d_->dirty) return false;
     d_->dirty = false;
     d_->renderer->ResetCameraClippingRange();
     d_->window->Render();
+    d_->pending = true;
     return true;
 }
+
+void View3D::onPresented(std::function<void()> handler) { d_->on_presented = std::move(handler); }
+int View3D::presented() const { return d_->presented; }
 
 int View3D::renders() const { return d_->renders; }
 std::size_t View3D::surfaceTriangles() const { return d_->triangles; }

@@ -59,7 +59,7 @@ DeviceSpec readDevice(const JsonReader& node, const fs::path& base, bool recorda
 SiteConfig loadSiteConfig(const fs::path& file) {
     const config::Json json = config::readJsonFile(file);
     const JsonReader root(json, file.string());
-    root.expectObject({"site", "plugins", "tracker", "frame_source", "sinks", "tools", "calibration", "logging"});
+    root.expectObject({"site", "plugins", "tracker", "frame_source", "sinks", "tools", "calibration", "logging", "gui"});
     SiteConfig site;
     site.file = file;
     const fs::path base = fs::absolute(file).parent_path();
@@ -110,6 +110,14 @@ SiteConfig loadSiteConfig(const fs::path& file) {
                 log->fail("level", "expected one of trace, debug, info, warn, error, off; got \"" + *level + "\"");
             site.log.level = *level;
         }
+    }
+    if (auto gui = root.optionalChild("gui")) {
+        gui->expectObject({"alarm_sound", "alarm_volume"});
+        if (auto sound = gui->optionalString("alarm_sound")) {
+            if (sound->empty()) gui->fail("alarm_sound", "expected a WAV file or \"tone\"");
+            site.gui.alarm_sound = *sound == "tone" ? *sound : resolve(base, *sound).string();
+        }
+        site.gui.alarm_volume = gui->optionalNumber("alarm_volume", 1.0, 0.0, 1.0);
     }
     return site;
 }

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "trident/config/json_reader.hpp"
+#include "trident/sdk/errors.hpp"
 
 namespace trident::simulation {
 namespace {
@@ -137,6 +138,9 @@ TrackingFrame PoseSimulator::frame(std::uint64_t index) const {
     std::uniform_real_distribution<double> u(0.0, 1.0);
     TrackingFrame f;
     f.timestamp.frame_index = index;
+    if (settings_.remote) {
+        if (const auto fault = settings_.remote->fault()) throw DeviceError("simulator: " + *fault);
+    }
     const std::set<std::string> blocked = settings_.remote ? settings_.remote->blocked() : std::set<std::string>{};
     std::vector<std::string> seeing;
     for (const auto& c : settings_.cameras) {

@@ -46,6 +46,20 @@ std::uint64_t RemoteChannel::plays() const {
     return plays_;
 }
 
+void RemoteChannel::setFault(const std::string& message) {
+    std::lock_guard lock(mutex_);
+    if (message.empty()) {
+        fault_.reset();
+    } else {
+        fault_ = message;
+    }
+}
+
+std::optional<std::string> RemoteChannel::fault() const {
+    std::lock_guard lock(mutex_);
+    return fault_;
+}
+
 std::shared_ptr<RemoteChannel> remoteChannel(const std::string& name) {
     static std::mutex mutex;
     static std::map<std::string, std::weak_ptr<RemoteChannel>> channels;

@@ -179,18 +179,60 @@ PivotOutcome CaseModel::calibratePivot(const std::vector<Eigen::Isometry3d>& pos
     out.instrument.drill_model_to_tool = RigidTransform(frames::kDrillModel, tool.name);
     instrument_ = out.instrument;
     pivot_ = out.result;
+    axis_drill_.reset();
     return out;
 }
 
 void CaseModel::loadInstrument(const std::filesystem::path& file) {
     instrument_ = ic::loadInstrumentFile(file);
     pivot_.reset();
+    axis_drill_.reset();
+}
+
+const ic::PivotResult& CaseModel::setBallDrillPivot(BallDrill which, const std::vector<Eigen::Isometry3d>& poses) {
+    auto& slot = which == BallDrill::SHORT ? short_pivot_ : long_pivot_;
+    slot = ic::calibratePivot(poses, pivotOptions());
+    return *slot;
+}
+
+const std::optional<ic::PivotResult>& CaseModel::ballDrillPivot(BallDrill which) const {
+    return which == BallDrill::SHORT ? short_pivot_ : long_pivot_;
+}
+
+const AxisDrillOutcome& CaseModel::calibrateAxisAndDrill(const AxisDrillSettings& settings, const ToolDefinition& tool) {
+    if (!short_pivot_ || !long_pivot_) {
+        throw navigation::WorkflowRefused("calibrate_instrument", "record the short and the long ball drill first");
+    }
+    AxisDrillOutcome out;
+    out.settings = settings;
+    out.short_pivot = *short_pivot_;
+    out.long_pivot = *long_pivot_;
+    out.axis = ic::calibrateAxis(*short_pivot_, settings.short_length_mm, *long_pivot_, settings.long_length_mm);
+    // The ball drills' endpoints in the drill model: (0, 0, l) from the chuck face.
+    out.drill = ic::calibrateDrillTwoBalls(Eigen::Vector3d(0, 0, settings.short_length_mm),
+                                           Eigen::Vector3d(0, 0, settings.long_length_mm), out.axis);
+    out.instrument = ic::makeInstrumentModel(tool.name + "-axis-drill", tool.name, out.axis, &out.drill,
+                                             settings.mounted_length_mm);
+    instrument_ = out.instrument;
+    pivot_.reset();
+    axis_drill_ = std::move(out);
+    return *axis_drill_;
 }
 
 void CaseModel::completeCalibration() {
     if (!instrument_) throw navigation::WorkflowRefused("calibrate_instrument", "no instrument calibrated");
-    config::Json j = {{"instrument", ic::toJson(*instrument_)}};
+    ic::saveInstrumentFile(*instrument_, instrumentFile());
+    config::Json j = {{"instrument", ic::toJson(*instrument_)}, {"instrument_file", instrumentFile().string()}};
     if (pivot_) j["pivot"] = ic::toJson(*pivot_);
+    if (axis_drill_) {
+        j["short_pivot"] = ic::toJson(axis_drill_->short_pivot);
+        j["long_pivot"] = ic::toJson(axis_drill_->long_pivot);
+        j["short_length_mm"] = axis_drill_->settings.short_length_mm;
+        j["long_length_mm"] = axis_drill_->settings.long_length_mm;
+        if (axis_drill_->settings.mounted_length_mm) j["mounted_length_mm"] = *axis_drill_->settings.mounted_length_mm;
+        j["axis"] = ic::toJson(axis_drill_->axis);
+        j["drill"] = ic::toJson(axis_drill_->drill);
+    }
     workflow_.complete(Step::CALIBRATE_INSTRUMENT, j);
 }
 
@@ -335,6 +377,11 @@ std::vector<std::string> CaseModel::restore() {
         setPlan(p.implant.id, p.entry_mm, p.apex_mm);
     });
     attempt(Step::CALIBRATE_INSTRUMENT, [&](const config::Json& j) {
+        // The saved instrument file when there is one (what navigation uses), else the step's copy.
+        if (j.contains("instrument_file") && std::filesystem::exists(j.at("instrument_file").get<std::string>())) {
+            instrument_ = ic::loadInstrumentFile(j.at("instrument_file").get<std::string>());
+            return;
+        }
         const config::JsonReader r(j.at("instrument"), (folder() / "calibrate_instrument.json").string(), "/instrument");
         instrument_ = ic::readInstrumentModel(r);
     });

@@ -72,9 +72,10 @@ void QaDriver::rest() {
     channel_->play(tool_, simulation::makeStatic(facing(Eigen::Vector3d(0, 0.3, 1), at)));
 }
 
-void QaDriver::pivot(double cone_deg, double period_s) {
+void QaDriver::pivot(double cone_deg, double period_s, double tip_shift_mm) {
     // Shaft (tip -> tool origin) about a direction towards the cameras.
-    channel_->play(tool_, simulation::makePivot(pitInTracker(), tip_, Eigen::Vector3d(0, -0.3, -1).normalized(),
+    const Eigen::Vector3d tip = tip_ + tip_shift_mm * axis_;
+    channel_->play(tool_, simulation::makePivot(pitInTracker(), tip, Eigen::Vector3d(0, -0.3, -1).normalized(),
                                                 cone_deg, period_s));
 }
 
@@ -118,6 +119,12 @@ void QaDriver::wander() {
     channel_->play(tool_, simulation::makeRandomSmooth(pose.translation(), Eigen::Vector3d(15, 10, 8), pose.linear(),
                                                        8.0, 0.3, 5));
 }
+
+void QaDriver::disconnectTracker(bool disconnected) {
+    channel_->setFault(disconnected ? "QA console: the tracker's cable was pulled" : "");
+}
+
+bool QaDriver::trackerDisconnected() const { return channel_->fault().has_value(); }
 
 void QaDriver::blockCamera(const std::string& camera, bool blocked) { channel_->setBlocked(camera, blocked); }
 

@@ -176,11 +176,13 @@ TrackingSnapshot TrackingService::snapshot(SteadyClock::time_point at) const {
     s.nominal_rate_hz = nominal_rate_hz_;
     if (!monitor_) return s;
     s.frames = monitor_->frames();
-    s.frame_rate_hz = monitor_->frameRateHz();
+    s.frame_rate_hz = s.running ? monitor_->frameRateHz() : 0.0;
     s.cameras = monitor_->cameras();
     if (last_frame_) {
         s.last_frame_age_ms = msBetween(last_frame_->timestamp.time, at);
         s.latency_ms = msBetween(last_frame_->timestamp.time, last_processed_);
+        s.frame_time = last_frame_->timestamp.time;
+        s.frame_index = last_frame_->timestamp.frame_index;
     }
     const auto summaries = monitor_->tools(at);
     for (const auto& def : session_.site().tools) {
@@ -188,11 +190,13 @@ TrackingSnapshot TrackingService::snapshot(SteadyClock::time_point at) const {
         t.name = def.name;
         if (const auto it = summaries.find(def.name); it != summaries.end()) {
             t.status = it->second.status;
-            t.rate_hz = it->second.usable_rate_hz;
+            t.rate_hz = s.running ? it->second.usable_rate_hz : 0.0;
+            // A tracker that stopped (disconnect) leaves its last poses: they are stale, not live.
+            if (!s.running && isUsable(t.status)) t.status = ToolStatus::STALE;
             if (it->second.pose && isUsable(t.status)) t.pose = it->second.pose->matrix();
             t.fre_mm = it->second.fre_mm;
         }
-        if (last_frame_) {
+        if (last_frame_ && s.running) {
             for (const auto& p : last_frame_->tools) {
                 if (p.name == def.name) t.cameras_used = p.cameras_used;
             }

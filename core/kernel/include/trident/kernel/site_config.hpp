@@ -24,6 +24,14 @@ struct LogSettings {
     std::string level = "info";
 };
 
+// The clinical app's settings ("gui" in the site file; docs/user-guide.md).
+struct GuiSettings {
+    // "alarm_sound": a WAV file (relative to the site file) or "tone" (a generated beep) played in a loop
+    // while a navigation alarm is active; absent: silent alarms.
+    std::optional<std::string> alarm_sound;
+    double alarm_volume = 1.0;  // "alarm_volume": 0..1
+};
+
 struct SiteConfig {
     std::filesystem::path file;
     std::string name;
@@ -35,6 +43,7 @@ struct SiteConfig {
     std::vector<ToolDefinition> tools;
     std::optional<std::filesystem::path> calibration;
     LogSettings log;
+    GuiSettings gui;
 };
 
 SiteConfig loadSiteConfig(const std::filesystem::path& file);

@@ -49,6 +49,7 @@ public:
     // Ground truth tool -> tracker at frame `index`.
     Eigen::Isometry3d truth(const std::string& tool, std::uint64_t index) const;
     // The measured frame: truth plus noise, dropouts as MISSING. Timestamps are left to the caller.
+    // Throws DeviceError while the remote channel has a fault set (RemoteChannel::setFault).
     TrackingFrame frame(std::uint64_t index) const;
 
 private:

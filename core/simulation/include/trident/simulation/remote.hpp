@@ -34,6 +34,10 @@ public:
     std::optional<Eigen::Isometry3d> poseAt(const std::string& tool, double t_s);
     // How many motions were played on this channel so far (for consoles waiting on the simulator).
     std::uint64_t plays() const;
+    // A simulated device fault (a pulled cable): while set, the simulator's next frame throws a
+    // DeviceError with `message`, so the tracker stops as a real disconnect would. Empty clears it.
+    void setFault(const std::string& message);
+    std::optional<std::string> fault() const;
 
 private:
     struct Playing {
@@ -43,6 +47,7 @@ private:
     mutable std::mutex mutex_;
     std::map<std::string, Playing> playing_;
     std::set<std::string> blocked_;
+    std::optional<std::string> fault_;
     std::uint64_t plays_ = 0;
 };
 

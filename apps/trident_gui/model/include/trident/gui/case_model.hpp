@@ -12,6 +12,8 @@
 
 #include "trident/deviation/deviation.hpp"
 #include "trident/dicom/series.hpp"
+#include "trident/instrument_calibration/axis.hpp"
+#include "trident/instrument_calibration/drill.hpp"
 #include "trident/instrument_calibration/pivot.hpp"
 #include "trident/navigation/navigator.hpp"
 #include "trident/navigation/workflow.hpp"
@@ -48,6 +50,25 @@ struct PivotProgress {
     double second_axis_deg = 0.0;                        // second principal spread (warning when small)
     double fraction = 0.0;                               // 0..1, min of samples and spread progress
     bool ready = false;
+};
+
+// Axis and drill calibration (paper section 2.3.2-2.3.3) from the pivots of a short and a long ball drill.
+// The drill model frame has its origin on the chuck face and +z along the drill towards the tip, so a ball
+// drill of effective length l ends at (0, 0, l) in it.
+enum class BallDrill { SHORT, LONG };
+
+struct AxisDrillSettings {
+    double short_length_mm = 20.0;  // l1
+    double long_length_mm = 32.0;   // l2
+    std::optional<double> mounted_length_mm;  // l3 of the surgery drill (eq. 18); default: the long drill's tip
+};
+
+struct AxisDrillOutcome {
+    AxisDrillSettings settings;
+    instrument_calibration::PivotResult short_pivot, long_pivot;
+    instrument_calibration::AxisCalibration axis;    // eqs. 14-18
+    instrument_calibration::DrillCalibration drill;  // eqs. 21-23 (two balls and an artificial third point)
+    InstrumentModel instrument;
 };
 
 struct RegistrationState {
@@ -90,11 +111,23 @@ public:
     void completePlan();
     const std::optional<ImplantPlan>& plan() const { return plan_; }
 
-    // Step 3: calibrate the instrument (pivot: tip; axis from the tool definition, or an instrument file).
+    // Step 3: calibrate the instrument (pivot: tip, axis from the tool definition; or axis and drill from two
+    // ball drills; or an instrument file).
     static PivotProgress pivotProgress(const std::vector<Eigen::Isometry3d>& poses);
     PivotOutcome calibratePivot(const std::vector<Eigen::Isometry3d>& poses, const ToolDefinition& tool);
     void loadInstrument(const std::filesystem::path& file);
+    // Pivot-calibrates one ball drill (throws CalibrationRefused); both done: calibrateAxisAndDrill.
+    const instrument_calibration::PivotResult& setBallDrillPivot(BallDrill which,
+                                                                 const std::vector<Eigen::Isometry3d>& poses);
+    const std::optional<instrument_calibration::PivotResult>& ballDrillPivot(BallDrill which) const;
+    // Axis (eqs. 14-18) and drill model (eqs. 21-23) through core/instrument_calibration; the result is the
+    // case's instrument. Throws WorkflowRefused without both pivots, CalibrationRefused on bad lengths.
+    const AxisDrillOutcome& calibrateAxisAndDrill(const AxisDrillSettings& settings, const ToolDefinition& tool);
+    const std::optional<AxisDrillOutcome>& axisDrill() const { return axis_drill_; }
+    // Saves the instrument file (instrumentFile(), validated on write) and the step; navigation (also after
+    // reopening the case) uses that file.
     void completeCalibration();
+    std::filesystem::path instrumentFile() const { return folder() / "instrument.json"; }
     const std::optional<InstrumentModel>& instrument() const { return instrument_; }
     const std::optional<instrument_calibration::PivotResult>& pivot() const { return pivot_; }
 
@@ -127,6 +160,8 @@ private:
     std::optional<ImplantPlan> plan_;
     std::optional<InstrumentModel> instrument_;
     std::optional<instrument_calibration::PivotResult> pivot_;
+    std::optional<instrument_calibration::PivotResult> short_pivot_, long_pivot_;
+    std::optional<AxisDrillOutcome> axis_drill_;
     RegistrationState registration_;
     std::vector<Eigen::Vector3d> drilled_path_;
     std::optional<VerifyState> verify_;

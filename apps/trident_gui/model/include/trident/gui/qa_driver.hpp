@@ -40,8 +40,13 @@ public:
 
     // Holds the handpiece still, 60 mm beside the pit, facing the cameras.
     void rest();
-    // Pivots the tip in the pit: the shaft sweeps a cone of `cone_deg` once per `period_s`.
-    void pivot(double cone_deg = 25.0, double period_s = 3.0);
+    // Pivots the tip in the pit: the shaft sweeps a cone of `cone_deg` once per `period_s`. With
+    // `tip_shift_mm` a ball drill of another length is in the chuck: its tip is that far along the true axis
+    // from the true tip (negative: a shorter drill), e.g. for the axis calibration's short and long drills.
+    void pivot(double cone_deg = 25.0, double period_s = 3.0, double tip_shift_mm = 0.0);
+    // The truth of the handpiece (tool frame): the mounted drill's tip and the drill axis (unit, to the tip).
+    const Eigen::Vector3d& trueTip() const { return tip_; }
+    const Eigen::Vector3d& trueAxis() const { return axis_; }
     // Holds the tip on an image-frame point (a fiducial), `error_mm` off it in a direction seeded by `seed`.
     void touch(const Eigen::Vector3d& point_image, double error_mm = 0.0, unsigned seed = 0);
     // Holds the tip `height_mm` above the entry on the planned axis, aligned with it.
@@ -54,6 +59,9 @@ public:
     const std::optional<QaDrillTruth>& lastDrill() const { return last_drill_; }
     // A smooth random motion of the handpiece around the jaw (display benchmarks).
     void wander();
+    // Simulates a tracker disconnect (the simulator's frames throw a DeviceError) until cleared.
+    void disconnectTracker(bool disconnected);
+    bool trackerDisconnected() const;
     void blockCamera(const std::string& camera, bool blocked);
     bool cameraBlocked(const std::string& camera) const;
     std::uint64_t plays() const { return channel_->plays(); }

@@ -40,8 +40,10 @@ struct TrackingSnapshot {
     double nominal_rate_hz = 0.0;
     double last_frame_age_ms = -1.0;   // -1: no frame yet
     double latency_ms = -1.0;          // frame timestamp -> processed, last frame
+    SteadyClock::time_point frame_time{};  // capture time of the latest frame (display latency: to the render)
+    std::uint64_t frame_index = 0;
     std::map<std::string, CameraStatus> cameras;
-    std::vector<ToolState> tools;      // in the site's tool order
+    std::vector<ToolState> tools;      // in the site's tool order (never a live pose while not running)
     // Latest guidance while navigating; INVALID with reason "stale" when the frame is too old now.
     std::optional<navigation::NavigationFrame> navigation;
 
