@@ -6,7 +6,26 @@
 #include <memory>
 
 namespace trident::camera_calibration::detail {
+
 namespace {
+
+BaResult solve(ceres::Problem& problem, ceres::LinearSolverType linear_solver, int max_iterations) {
+    ceres::Solver::Options options;
+    options.linear_solver_type = linear_solver;
+    options.max_num_iterations = max_iterations;
+    options.function_tolerance = 1e-12;
+    options.parameter_tolerance = 1e-12;
+    options.gradient_tolerance = 1e-14;
+    options.num_threads = 1;
+    options.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+    BaResult r;
+    r.iterations = static_cast<int>(summary.iterations.size());
+    r.usable = summary.IsSolutionUsable();
+    r.summary = summary.BriefReport();
+    return r;
+}
 
 // World point -> camera (camera pose, eqs. 1-3) -> distorted pixel.
 template <typename T>
@@ -92,21 +111,7 @@ BaResult bundleAdjust(std::vector<BaCamera>& cameras, std::vector<std::array<dou
         if (cameras[c].world) problem.SetParameterBlockConstant(cameras[c].pose);
         if (fix_k3) problem.SetManifold(cameras[c].intrinsics, new ceres::SubsetManifold(9, {8}));
     }
-    ceres::Solver::Options options;
-    options.linear_solver_type = ceres::DENSE_SCHUR;
-    options.max_num_iterations = max_iterations;
-    options.function_tolerance = 1e-12;
-    options.parameter_tolerance = 1e-12;
-    options.gradient_tolerance = 1e-14;
-    options.num_threads = 1;
-    options.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(options, &problem, &summary);
-    BaResult r;
-    r.iterations = static_cast<int>(summary.iterations.size());
-    r.usable = summary.IsSolutionUsable();
-    r.summary = summary.BriefReport();
-    return r;
+    return solve(problem, ceres::DENSE_SCHUR, max_iterations);
 }
 
 void projectWand(const BaCamera& camera, const std::array<double, 6>& wand, double offset_mm, double& u, double& v) {
@@ -140,21 +145,7 @@ BaResult bundleAdjustWand(std::vector<BaCamera>& cameras, std::vector<std::array
         if (refine_intrinsics) problem.SetManifold(cameras[c].intrinsics, new ceres::SubsetManifold(9, {6, 7, 8}));
         else problem.SetParameterBlockConstant(cameras[c].intrinsics);
     }
-    ceres::Solver::Options options;
-    options.linear_solver_type = ceres::SPARSE_SCHUR;
-    options.max_num_iterations = max_iterations;
-    options.function_tolerance = 1e-12;
-    options.parameter_tolerance = 1e-12;
-    options.gradient_tolerance = 1e-14;
-    options.num_threads = 1;
-    options.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(options, &problem, &summary);
-    BaResult r;
-    r.iterations = static_cast<int>(summary.iterations.size());
-    r.usable = summary.IsSolutionUsable();
-    r.summary = summary.BriefReport();
-    return r;
+    return solve(problem, ceres::SPARSE_SCHUR, max_iterations);
 }
 
 }  // namespace trident::camera_calibration::detail

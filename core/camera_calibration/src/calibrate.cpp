@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "bundle_adjustment.hpp"
+#include "format.hpp"
 #include "trident/camera_calibration/calibration.hpp"
 
 namespace trident::camera_calibration {
@@ -17,13 +18,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string fmt(double v, int precision = 3) {
-    std::ostringstream s;
-    s.setf(std::ios::fixed);
-    s.precision(precision);
-    s << v;
-    return s.str();
-}
+using detail::fmt;
 
 // Known names first (left, middle, right), then the rest in name order.
 std::vector<std::string> cameraOrder(const std::set<std::string>& names) {

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "bundle_adjustment.hpp"
+#include "format.hpp"
 #include "trident/camera/calibration_file.hpp"
 #include "trident/detection/detector.hpp"
 #include "trident/frame_io/frame_folder.hpp"
@@ -23,13 +24,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string fmt(double v, int precision = 3) {
-    std::ostringstream s;
-    s.setf(std::ios::fixed);
-    s.precision(precision);
-    s << v;
-    return s.str();
-}
+using detail::fmt;
 
 double median(std::vector<double> v) {
     if (v.empty()) return kNaN;
