@@ -369,6 +369,11 @@ TEST(RigSettings, ReadsAFullConfiguration) {
     EXPECT_EQ(s.features, "BslLightControlMode=Off Gamma=1");
     EXPECT_EQ(s.bufferCount(), 8) << "a quarter of a second at 30 Hz";
     EXPECT_DOUBLE_EQ(s.maxWaitMs(), 50.0);
+
+    const auto software = config::parseJson(
+        R"({"cameras": [{"name": "left", "serial": "1"}, {"name": "middle", "serial": "2"}], "trigger": {"mode": "software"}})",
+        "site.json");
+    EXPECT_EQ(readRigSettings(config::JsonReader(software, "site.json", "/frame_source/params")).trigger, TriggerMode::Software);
 }
 
 TEST(RigSettings, ErrorsNameTheField) {
@@ -382,8 +387,9 @@ TEST(RigSettings, ErrorsNameTheField) {
                   .find("/frame_source/params/cameras/1/name: duplicate camera name 'left'"),
               std::string::npos);
     EXPECT_NE(settingsError("{" + cams + R"(, "tolerance_ms": 20})").find("/frame_source/params/tolerance_ms"), std::string::npos);
-    EXPECT_NE(settingsError("{" + cams + R"(, "trigger": {"mode": "software"}})").find("/frame_source/params/trigger/mode"),
-              std::string::npos);
+    EXPECT_EQ(settingsError("{" + cams + R"(, "trigger": {"mode": "sometimes"}})"),
+              "site.json: /frame_source/params/trigger/mode: expected \"hardware\", \"software\" or \"free_run\", got "
+              "\"sometimes\"");
     EXPECT_NE(settingsError("{" + cams + R"(, "exposure": 100})").find("/frame_source/params/exposure: unknown key"),
               std::string::npos);
     EXPECT_NE(settingsError("{" + cams + R"(, "features": {"Gain Raw": 1}})").find("/frame_source/params/features/Gain Raw"),
