@@ -30,6 +30,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "../unit/test_files.hpp"
 #include "app.hpp"
 #include "main_window.hpp"
 #include "trident/deviation/deviation.hpp"
@@ -115,7 +116,10 @@ kernel::SiteConfig qaSite(const std::string& file = "qa_gui.json") {
 
 fs::path phantomDir() {
     static const fs::path dir = [] {
-        const fs::path d = work("phantom");
+        // Each test runs in its own process, several at once: each writes its own phantom.
+        static const test::TempDir tmp;
+        const fs::path d = tmp.path() / "phantom";
+        fs::create_directories(d);
         phantom::PhantomOptions o;
         o.voxel_mm = 0.4;
         phantom::writePhantom(phantom::generateJawPhantom(o), d);

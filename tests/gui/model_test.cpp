@@ -7,6 +7,7 @@
 #include <fstream>
 #include <thread>
 
+#include "../unit/test_files.hpp"
 #include "trident/deviation/deviation.hpp"
 #include "trident/gui/case_model.hpp"
 #include "trident/gui/panoramic.hpp"
@@ -37,7 +38,10 @@ fs::path workDir(const std::string& name) {
 // A small phantom (0.4 mm voxels) written once per test binary run.
 fs::path phantomDir() {
     static const fs::path dir = [] {
-        const fs::path d = workDir("phantom");
+        // Each test runs in its own process, several at once: each writes its own phantom.
+        static const test::TempDir tmp;
+        const fs::path d = tmp.path() / "phantom";
+        fs::create_directories(d);
         phantom::PhantomOptions o;
         o.voxel_mm = 0.4;
         phantom::writePhantom(phantom::generateJawPhantom(o), d);
