@@ -83,3 +83,19 @@ TEST(RemoteMotion, ARemoteMotionWithoutAChannelIsRefusedNamingTheField) {
         EXPECT_NE(std::string(e.what()).find("remote"), std::string::npos) << e.what();
     }
 }
+
+TEST(RemoteMotion, AFaultMakesTheSimulatorFailUntilItIsCleared) {
+    PoseSimulator sim(parsePoseSimulatorSettings(trackerParams(remoteSite("t-fault")), probeAndReference()));
+    auto channel = remoteChannel("t-fault");
+    EXPECT_EQ(sim.frame(1).tools.size(), 2u);
+    channel->setFault("cable pulled");
+    try {
+        sim.frame(2);
+        ADD_FAILURE() << "a frame while the fault is set";
+    } catch (const DeviceError& e) {
+        EXPECT_NE(std::string(e.what()).find("cable pulled"), std::string::npos) << e.what();
+    }
+    channel->setFault("");
+    EXPECT_FALSE(channel->fault());
+    EXPECT_EQ(sim.frame(3).tools.size(), 2u);
+}
