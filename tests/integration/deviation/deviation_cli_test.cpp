@@ -56,9 +56,11 @@ void expectSelfContained(const std::string& html) {
     EXPECT_EQ(count(html, "src="), count(html, "src=\"data:image/png;base64,"));
 }
 
-// trident with a changed environment (`env_args` for env(1), e.g. "-u DISPLAY PATH=/x"); stdout and stderr.
-trident::test::Result runWithEnv(const std::string& env_args, const std::string& args) {
-    const std::string cmd = "/usr/bin/env " + env_args + " " + std::string(TRIDENT_BIN) + " " + args + " 2>&1";
+// trident with a changed environment (`env_args` for env(1), e.g. "-u DISPLAY PATH=/x"); stdout, and
+// stderr unless `stdout_only`.
+trident::test::Result runWithEnv(const std::string& env_args, const std::string& args, bool stdout_only = false) {
+    const std::string cmd =
+        "/usr/bin/env " + env_args + " " + std::string(TRIDENT_BIN) + " " + args + (stdout_only ? "" : " 2>&1");
     trident::test::Result r;
     FILE* p = popen(cmd.c_str(), "r");
     if (!p) return r;
@@ -90,7 +92,17 @@ TEST(ReportCli, SingleTrialFromBoreholePoints) {
     }
     const auto actual = write("actual.json", nlohmann::json{{"borehole_points", pts}}.dump());
     const auto out = dir() / "single";
-    const auto r = runStdout("report --plan " + plan + " --actual " + actual + " --out " + out.string() + " --json");
+#ifdef TRIDENT_UNDER_SANITIZERS
+    // This run renders with VTK through Mesa on Xvfb. Mesa unloads its driver when the X connection
+    // closes, so LSan cannot attribute (or suppress) the driver's allocations at exit: leak checking is
+    // off for this one process; address and UB checks stay on. The VTK path's leaks are checked in
+    // report_render_vtk_test, in process with the driver kept loaded.
+    const std::string env = "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1";
+#else
+    const std::string env;
+#endif
+    const auto r = runWithEnv(env, "report --plan " + plan + " --actual " + actual + " --out " + out.string() + " --json",
+                              true);
     ASSERT_EQ(r.code, 0) << r.out;
     const auto j = nlohmann::json::parse(r.out);
     ASSERT_EQ(j["trials"].size(), 1u);
@@ -113,7 +125,7 @@ TEST(ReportCli, SingleTrialFromBoreholePoints) {
     EXPECT_FALSE(contains(html, "<svg"));
     EXPECT_TRUE(contains(html, "renderer &quot;vtk&quot;")) << "the page states the renderer";
 
-    const auto text = run("report --plan " + plan + " --actual " + actual + " --out " + out.string() + " --label hole1");
+    const auto text = runWithEnv(env, "report --plan " + plan + " --actual " + actual + " --out " + out.string() + " --label hole1");
     EXPECT_EQ(text.code, 0) << text.out;
     EXPECT_TRUE(contains(text.out, "hole1")) << text.out;
     EXPECT_TRUE(contains(text.out, "report.html")) << text.out;
