@@ -8,24 +8,13 @@
 #include <string>
 #include <vector>
 
+#include "trident/deviation/plot_axes.hpp"
 #include "trident/deviation/report.hpp"
 
 namespace trident::deviation {
 namespace {
 
-std::string num(double v, int decimals = 1) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-    return buf;
-}
-
-// A "nice" step (1, 2 or 5 times a power of ten) near `raw`.
-double niceStep(double raw) {
-    if (!(raw > 0)) return 1.0;
-    const double p = std::pow(10.0, std::floor(std::log10(raw)));
-    const double f = raw / p;
-    return (f < 1.5 ? 1.0 : f < 3.5 ? 2.0 : f < 7.5 ? 5.0 : 10.0) * p;
-}
+std::string num(double v, int decimals = 1) { return axisLabel(v, decimals); }
 
 int decimalsFor(double step) { return step >= 1.0 ? 0 : static_cast<int>(std::ceil(-std::log10(step) - 1e-9)); }
 
@@ -258,6 +247,19 @@ std::string lateralTargetSvg(const std::vector<TrialRecord>& trials) {
     svg.text(size + 10, 92, "made perpendicular to the plan;", "start", 9, "#555");
     svg.text(size + 10, 104, "e2 = axis x e1", "start", 9, "#555");
     return svg.str();
+}
+
+double niceStep(double raw) {
+    if (!(raw > 0)) return 1.0;
+    const double p = std::pow(10.0, std::floor(std::log10(raw)));
+    const double f = raw / p;
+    return (f < 1.5 ? 1.0 : f < 3.5 ? 2.0 : f < 7.5 ? 5.0 : 10.0) * p;
+}
+
+std::string axisLabel(double v, int decimals) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+    return buf;
 }
 
 }  // namespace trident::deviation

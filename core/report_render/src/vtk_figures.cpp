@@ -43,6 +43,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "trident/deviation/plot_axes.hpp"
 #include "trident/report_render/report_render.hpp"
 #include "trident/virtual_display/virtual_display.hpp"
 
@@ -67,18 +68,8 @@ constexpr Rgb kExitBar{0.96, 0.52, 0.09};
 constexpr Rgb kAngleBar{0.33, 0.64, 0.29};
 constexpr Rgb kText{0.13, 0.13, 0.13};
 
-std::string num(double v, int decimals) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-    return buf;
-}
-
-double niceStep(double raw) {
-    if (!(raw > 0)) return 1.0;
-    const double p = std::pow(10.0, std::floor(std::log10(raw)));
-    const double f = raw / p;
-    return (f < 1.5 ? 1.0 : f < 3.5 ? 2.0 : f < 7.5 ? 5.0 : 10.0) * p;
-}
+using deviation::niceStep;
+std::string num(double v, int decimals) { return deviation::axisLabel(v, decimals); }
 
 // The X connection VTK renders through (VTK does not own it); GLX is checked first because VTK 9.1
 // aborts the process when it finds no GLX.
