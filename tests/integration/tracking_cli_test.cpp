@@ -100,8 +100,16 @@ TEST(BenchCli, AccuracyIsNearTheBoundAndTheTrapFoolsOnlyBinocular) {
     const auto j = json::parse(r.out);
     EXPECT_GT(j.at("points").get<int>(), 200);
     EXPECT_LT(j.at("rms_mm").get<double>(), 0.05);
-    EXPECT_LT(j.at("ratio_to_crlb").get<double>(), 1.3);
-    EXPECT_GT(j.at("ratio_to_crlb").get<double>(), 0.8);
+    EXPECT_LT(j.at("ratio_to_crlb").get<double>(), 1.15);
+    EXPECT_GT(j.at("ratio_to_crlb").get<double>(), 0.85);
+    // The bound's points plus those sharing a blob with another LED are all the points.
+    EXPECT_EQ(j.at("all_points").at("points").get<int>(),
+              j.at("points").get<int>() + j.at("merged_blob_points").at("points").get<int>());
+    EXPECT_GE(j.at("all_points").at("worst_mm").get<double>(), j.at("worst_mm").get<double>());
+    // Noise falls with the blob's size: the nearest depth band is quieter than the farthest.
+    const auto& bands = j.at("centroid_sigma_by_depth");
+    ASSERT_EQ(bands.size(), 12u);
+    EXPECT_LT(bands.front().at("sigma_px").get<double>(), bands.back().at("sigma_px").get<double>());
     EXPECT_EQ(j.at("mismatches").at("trinocular"), 0);
     EXPECT_GT(j.at("mismatches").at("binocular").get<int>(), 0);
     for (const auto& pair : {"left-middle", "middle-right", "left-right"})

@@ -270,11 +270,40 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
     const std::vector<std::pair<std::string, std::pair<std::size_t, std::size_t>>> pairs = {
         {"left-middle", {0, 1}}, {"middle-right", {1, 2}}, {"left-right", {0, 2}}};
 
-    Stats tri, centroid;
+    // Two LEDs are one blob in a camera when the noise-free signal between their discs stays above the
+    // detector's contrast threshold less 3 sigma of read noise (noise can then bridge the weakest pixel).
+    const auto& detection = pipeline.settings().detection;
+    const double read_noise = scene.image.sensor.read_noise_dn;
+    const double contrast = detection.threshold_mode == detection::ThresholdMode::Auto
+                                ? std::max(detection.auto_k * read_noise, detection.auto_min_contrast)
+                                : detection.threshold - scene.image.sensor.background_dn;
+    const double join_dn = contrast - 3.0 * read_noise;
+    const auto joined = [&](const simulation::TripletTruth& truth, const simulation::MarkerTruth& m,
+                            const camera::CameraModel& cam) {
+        for (const auto& q : truth.markers) {
+            if (&q != &m && q.visible.at(cam.name()) && sim.bridgeSignalDn(cam, m.world, q.world) > join_dn) return true;
+        }
+        return false;
+    };
+    const auto joinedAnywhere = [&](const simulation::TripletTruth& truth, const simulation::MarkerTruth& m) {
+        return std::any_of(rig.cameras.begin(), rig.cameras.end(), [&](const auto& cam) { return joined(truth, m, cam); });
+    };
+
+    // The bound's figures cover the points resolved as their own blob in every view; a point whose
+    // LED shares a blob with another LED in some view carries that blob's centroid bias (reported apart).
+    Stats tri, centroid, merged, all;
     std::map<std::string, Stats> pair_stats;
     double crlb_trace_sum = 0.0;
     std::size_t crlb_n = 0;
-    std::vector<std::pair<Eigen::Vector3d, int>> points_for_bound;  // true point, views
+    // The centroid noise falls with the blob's size, so with depth: the bound takes each point's noise
+    // from the points of its depth band (world z = depth from the middle camera).
+    constexpr double kNearMm = 540.0, kFarMm = 1380.0;
+    constexpr int kDepthBands = 12;
+    const auto band = [&](const Eigen::Vector3d& x) {
+        return std::clamp(static_cast<int>((x.z() - kNearMm) / (kFarMm - kNearMm) * kDepthBands), 0, kDepthBands - 1);
+    };
+    std::vector<Stats> centroid_by_band(kDepthBands);
+    std::vector<Eigen::Vector3d> points_for_bound;  // true points
     int mismatched = 0, dropped_views = 0;
     std::uint64_t index = 0;
     auto render = [&](const std::vector<simulation::PlacedTool>& placed, const simulation::Faults& faults) {
@@ -283,7 +312,7 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
     // 1. Marker RMS over the working volume, trinocular and per pair.
     for (int f = 0; f < frames; ++f) {
         std::vector<simulation::PlacedTool> placed;
-        for (const auto& t : scene.tools) placed.push_back({t, randomVisiblePose(rig, t, rng, 540.0, 1380.0)});
+        for (const auto& t : scene.tools) placed.push_back({t, randomVisiblePose(rig, t, rng, kNearMm, kFarMm)});
         const auto r = render(placed, {});
         const auto out = pipeline.process(r.frames);
         const TruthIndex ti{r.truth};
@@ -297,15 +326,23 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
                 ++mismatched;
                 continue;
             }
-            tri.add((m.point.point - truth->world).norm());
+            const double error = (m.point.point - truth->world).norm();
+            all.add(error);
+            if (joinedAnywhere(r.truth, *truth)) {
+                merged.add(error);
+                continue;
+            }
+            tri.add(error);
             for (std::size_t c = 0; c < 3; ++c) {
                 const auto& cam = rig.cameras[c];
                 const Eigen::Vector2d d = out.cameras.at(cam.name()).detections[static_cast<std::size_t>(m.detection[c])];
                 const Eigen::Vector2d e = d - truth->pixel.at(cam.name());
-                centroid.add(e.x());
-                centroid.add(e.y());
+                for (const double v : {e.x(), e.y()}) {
+                    centroid.add(v);
+                    centroid_by_band[static_cast<std::size_t>(band(truth->world))].add(v);
+                }
             }
-            points_for_bound.push_back({truth->world, 3});
+            points_for_bound.push_back(truth->world);
             for (const auto& [name, ab] : pairs) {
                 std::vector<triangulation::Observation> obs;
                 for (auto c : {ab.first, ab.second}) {
@@ -316,16 +353,26 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
             }
         }
     }
-    // The bound from the measured centroid noise (per-coordinate RMS, bias included).
+    // The bound from the measured centroid noise (per-coordinate RMS, bias included), per depth band.
     const double sigma = centroid.rms();
-    for (const auto& [x, views] : points_for_bound) {
-        const auto b = triangulation::cramerRaoBound(rig.cameras, x, sigma);
+    double crlb_flat_sum = 0.0;
+    for (const auto& x : points_for_bound) {
+        const auto flat = triangulation::cramerRaoBound(rig.cameras, x, sigma);
+        if (flat.valid) crlb_flat_sum += flat.covariance.trace();
+        const auto b = triangulation::cramerRaoBound(rig.cameras, x, centroid_by_band[static_cast<std::size_t>(band(x))].rms());
         if (b.valid) {
             crlb_trace_sum += b.covariance.trace();
             ++crlb_n;
         }
     }
     const double crlb_rms = crlb_n ? std::sqrt(crlb_trace_sum / crlb_n) : 0.0;
+    const double crlb_flat_rms = crlb_n ? std::sqrt(crlb_flat_sum / crlb_n) : 0.0;
+    json sigma_by_depth = json::array();
+    for (int k = 0; k < kDepthBands; ++k) {
+        const double lo = kNearMm + (kFarMm - kNearMm) * k / kDepthBands, hi = kNearMm + (kFarMm - kNearMm) * (k + 1) / kDepthBands;
+        sigma_by_depth.push_back({{"depth_mm", {lo, hi}}, {"samples", centroid_by_band[static_cast<std::size_t>(k)].n},
+                                  {"sigma_px", centroid_by_band[static_cast<std::size_t>(k)].rms()}});
+    }
 
     // 2. The epipolar trap: markers coplanar with the optical centres (all on the bar's line).
     int trap_tri = 0, trap_bin = 0, trap_points = 0;
@@ -362,24 +409,13 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
     }
     // 3. One camera blocked: every tool still tracked (DEGRADED), marker RMS from the other two.
     // A tool-frame that is not DEGRADED is "unobservable" when one of its LEDs cannot be seen as its own
-    // blob in one of the two remaining cameras: out of the image, or its disc overlapping another LED's
-    // disc there (two discs closer than their apparent radii plus 3 sigma of blur merge into one blob).
+    // blob in one of the two remaining cameras: out of the image, or joined to another LED's disc there.
     const auto unobservable = [&](const simulation::TripletTruth& truth, const std::string& tool,
                                   const std::string& blocked_camera) {
         for (const auto& cam : rig.cameras) {
             if (cam.name() == blocked_camera) continue;
-            const double f = cam.K()(0, 0);
-            const auto radius = [&](const simulation::MarkerTruth& m) {
-                return 0.5 * f * scene.image.led.diameter_mm / std::max(1.0, cam.toCamera(m.world).z());
-            };
             for (const auto& m : truth.markers) {
-                if (m.tool != tool) continue;
-                if (!m.visible.at(cam.name())) return true;
-                for (const auto& q : truth.markers) {
-                    if (&q == &m || !q.visible.at(cam.name())) continue;
-                    const double gap = (m.pixel.at(cam.name()) - q.pixel.at(cam.name())).norm();
-                    if (gap < radius(m) + radius(q) + 3.0 * scene.image.led.blur_sigma_px) return true;
-                }
+                if (m.tool == tool && (!m.visible.at(cam.name()) || joined(truth, m, cam))) return true;
             }
         }
         return false;
@@ -446,15 +482,21 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
              {"worst_mm", tri.worst},
              {"centroid_sigma_px", sigma},
              {"crlb_rms_mm", crlb_rms},
+             {"centroid_sigma_by_depth", sigma_by_depth},
+             {"crlb_one_sigma_rms_mm", crlb_flat_rms},  // the bound with one noise figure for every depth
              {"ratio_to_crlb", crlb_rms > 0 ? tri.rms() / crlb_rms : 0.0},
              {"unmatched_points", mismatched},
+             // Points whose LED shares a blob with another LED in some view, and all points together.
+             {"merged_blob_points", {{"points", merged.n}, {"rms_mm", merged.rms()}, {"worst_mm", merged.worst}}},
+             {"all_points", {{"points", all.n}, {"rms_mm", all.rms()}, {"worst_mm", all.worst}}},
+             {"join_signal_dn", join_dn},
              {"triples_with_dropped_view", dropped_views},
              {"pair_rms_mm", json::object()},
              {"mismatches", {{"trinocular", trap_tri}, {"binocular", trap_bin}, {"trap_points", trap_points}}},
              {"blocked_camera_rms_mm", blocked},
              {"blocked_camera_tracked_fraction", blocked_tracked},
              {"blocked_camera_statuses", blocked_statuses},
-             // Tool-frames lost because an LED merged with another or left the image in a remaining camera.
+             // Tool-frames lost because an LED joined another's blob or left the image in a remaining camera.
              {"blocked_camera_unobservable", blocked_unobservable},
              {"blocked_camera_tracked_fraction_of_observable", blocked_observable},
              {"tip_rms_mm", tip.rms()},
@@ -479,10 +521,12 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
     if (as_json) {
         std::cout << out.dump(2) << "\n";
     } else {
-        std::cout << std::fixed << std::setprecision(4) << "frames " << frames << ", " << tri.n << " marker points\n"
+        std::cout << std::fixed << std::setprecision(4) << "frames " << frames << ", " << tri.n << " marker points resolved in every view\n"
                   << "  trinocular RMS " << tri.rms() << " mm (mean " << tri.mean() << ", std " << tri.stddev()
                   << ", worst " << tri.worst << "), CRLB " << crlb_rms << " mm, ratio " << out["ratio_to_crlb"].get<double>()
-                  << "\n  centroid noise " << sigma << " px\n";
+                  << "\n  centroid noise " << sigma << " px\n"
+                  << "  points sharing a blob with another LED in some view: " << merged.n << ", RMS " << merged.rms()
+                  << " mm, worst " << merged.worst << " (all points: RMS " << all.rms() << " mm)\n";
         for (const auto& [name, s] : pair_stats) std::cout << "  pair " << name << " RMS " << s.rms() << " mm\n";
         std::cout << "  epipolar trap: trinocular mismatches " << trap_tri << ", binocular " << trap_bin << " of "
                   << trap_points << " points\n";

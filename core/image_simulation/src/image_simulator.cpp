@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -17,6 +18,11 @@ constexpr int kSuper = 3;                      // supersamples per pixel side
 std::mt19937_64 frameRng(std::uint64_t seed, std::uint64_t index, std::uint64_t stream) {
     std::seed_seq seq{seed, index, stream, std::uint64_t{0x1ed5}};
     return std::mt19937_64(seq);
+}
+
+// A disc's edge is a Gaussian-blurred step: signal at distance d from the centre, noise-free.
+double discSignal(double d, double radius, double peak, double blur) {
+    return peak * 0.5 * std::erfc((d - radius) / (std::numbers::sqrt2 * std::max(blur, 1e-3)));
 }
 
 // Adds a blurred elliptical disc to `signal`: intensity peak * P(inside), where the edge is a
@@ -73,6 +79,22 @@ double ImageSimulator::ledRadiusPx(const camera::CameraModel& cam, const Eigen::
     const double z = cam.toCamera(world).z();
     const double f = 0.5 * (cam.K()(0, 0) + cam.K()(1, 1));
     return z > 0 ? f * 0.5 * settings_.led.diameter_mm / z : 0.0;
+}
+
+double ImageSimulator::bridgeSignalDn(const camera::CameraModel& cam, const Eigen::Vector3d& a,
+                                      const Eigen::Vector3d& b) const {
+    if (!cam.isInFront(a, 10.0) || !cam.isInFront(b, 10.0)) return 0.0;
+    const double gap = (cam.project(b) - cam.project(a)).norm();
+    const double ra = ledRadiusPx(cam, a), rb = ledRadiusPx(cam, b);
+    const auto& led = settings_.led;
+    const int steps = std::max(8, static_cast<int>(std::ceil(4.0 * gap)));  // quarter-pixel steps
+    double lowest = std::numeric_limits<double>::infinity();
+    for (int k = 0; k <= steps; ++k) {
+        const double t = gap * k / steps;
+        lowest = std::min(lowest, discSignal(t, ra, led.peak_dn, led.blur_sigma_px) +
+                                      discSignal(gap - t, rb, led.peak_dn, led.blur_sigma_px));
+    }
+    return lowest;
 }
 
 void ImageSimulator::renderCamera(const camera::CameraModel& cam, std::size_t cam_index,

@@ -7,6 +7,7 @@
 #include "trident/camera/calibration_file.hpp"
 #include "trident/camera/simulated_rig.hpp"
 #include "trident/config/tool_file.hpp"
+#include "trident/detection/detector.hpp"
 #include "trident/frame_io/frame_folder.hpp"
 #include "trident/image_simulation/image_simulator.hpp"
 #include "trident/image_simulation/scene.hpp"
@@ -62,6 +63,45 @@ TEST(ImageSimulator, LedsAppearAtTheirTrueProjections) {
             EXPECT_LT((c - m.pixel.at(cam)).norm(), 0.15) << cam << " marker " << m.index;
         }
     }
+}
+
+// Two LEDs side by side at 900 mm, from touching to well apart: where the signal between their discs
+// stays above the detector's contrast (plus a noise margin) they are one blob; where it stays below
+// (less the margin) the detector resolves both, each at its own true projection.
+TEST(ImageSimulator, BridgeSignalTellsWhenTwoLedsAreOneBlob) {
+    const auto rig = camera::makeSimulatedRig({});
+    const ImageSimulator sim(rig, {});
+    const auto& cam = *rig.find("middle");
+    const detection::DetectionParams params;
+    const double noise = sim.settings().sensor.read_noise_dn;
+    const double contrast = std::max(params.auto_k * noise, params.auto_min_contrast);
+    const Eigen::Vector3d at(5, -10, 900);
+    EXPECT_NEAR(sim.bridgeSignalDn(cam, at, at), 2.0 * sim.settings().led.peak_dn, 1.0);  // two full discs
+    EXPECT_LT(sim.bridgeSignalDn(cam, at, at + Eigen::Vector3d(20, 0, 0)), 1e-6);
+    int joined = 0, resolved = 0;
+    for (double gap_mm = 2.4; gap_mm <= 4.6; gap_mm += 0.05) {
+        ToolDefinition pair;
+        pair.name = "pair";
+        pair.markers = {{0, 0, 0}, {gap_mm, 0, 0}};
+        Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+        pose.translation() = at;
+        const auto out = sim.render({{pair, pose}}, static_cast<std::uint64_t>(gap_mm * 100));
+        const double bridge = sim.bridgeSignalDn(cam, out.truth.markers[0].world, out.truth.markers[1].world);
+        const auto found = detection::detect(*out.frames.cameras.at("middle").image, params);
+        int near_truth = 0;
+        for (const auto& m : out.truth.markers) {
+            for (const auto& blob : found.blobs) near_truth += (blob.centre - m.pixel.at("middle")).norm() < 0.1;
+        }
+        if (bridge > contrast + 3.0 * noise) {
+            ++joined;
+            EXPECT_LT(near_truth, 2) << "gap " << gap_mm << " mm, bridge " << bridge << " DN";
+        } else if (bridge < contrast - 3.0 * noise) {
+            ++resolved;
+            EXPECT_EQ(near_truth, 2) << "gap " << gap_mm << " mm, bridge " << bridge << " DN";
+        }
+    }
+    EXPECT_GT(joined, 3);
+    EXPECT_GT(resolved, 3);
 }
 
 TEST(ImageSimulator, BackgroundHasTheConfiguredLevelAndNoise) {

@@ -101,6 +101,10 @@ public:
 
     // Apparent LED radius (px) at a world point in a camera.
     double ledRadiusPx(const camera::CameraModel& cam, const Eigen::Vector3d& world) const;
+    // Noise-free signal (DN above background) at the weakest point of the straight path between the
+    // image centres of two LEDs in a camera, from both blurred discs. Where it stays above a detector's
+    // threshold (less its noise margin), the two discs are one connected blob. 0 when either LED is behind.
+    double bridgeSignalDn(const camera::CameraModel& cam, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
 
 private:
     void renderCamera(const camera::CameraModel& cam, std::size_t cam_index, const std::vector<PlacedTool>& tools,
