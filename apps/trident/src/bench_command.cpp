@@ -292,6 +292,7 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
     // The bound's figures cover the points resolved as their own blob in every view; a point whose
     // LED shares a blob with another LED in some view carries that blob's centroid bias (reported apart).
     Stats tri, centroid, merged, all;
+    Stats ok_pose_worst_marker;  // per OK tool pose: its worst marker position error
     std::map<std::string, Stats> pair_stats;
     double crlb_trace_sum = 0.0;
     std::size_t crlb_n = 0;
@@ -316,6 +317,14 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
         const auto r = render(placed, {});
         const auto out = pipeline.process(r.frames);
         const TruthIndex ti{r.truth};
+        for (const auto& t : out.frame.tools) {
+            if (!t.pose || t.status != ToolStatus::OK) continue;
+            const auto& tool = *std::find_if(scene.tools.begin(), scene.tools.end(), [&](const auto& d) { return d.name == t.name; });
+            double worst = 0.0;
+            for (const auto& m : tool.markers)
+                worst = std::max(worst, (t.pose->applyToPoint(m) - r.truth.tool_poses.at(t.name) * m).norm());
+            ok_pose_worst_marker.add(worst);
+        }
         true_acc.add(out, ti);
         if (calibrated) cal_acc.add(calibrated->process(r.frames), ti);
         dropped_views += out.matches.dropped_views;
@@ -490,6 +499,7 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
              {"merged_blob_points", {{"points", merged.n}, {"rms_mm", merged.rms()}, {"worst_mm", merged.worst}}},
              {"all_points", {{"points", all.n}, {"rms_mm", all.rms()}, {"worst_mm", all.worst}}},
              {"join_signal_dn", join_dn},
+             {"ok_poses_worst_marker", ok_pose_worst_marker.toJson()},
              {"triples_with_dropped_view", dropped_views},
              {"pair_rms_mm", json::object()},
              {"mismatches", {{"trinocular", trap_tri}, {"binocular", trap_bin}, {"trap_points", trap_points}}},
@@ -526,13 +536,17 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
                   << ", worst " << tri.worst << "), CRLB " << crlb_rms << " mm, ratio " << out["ratio_to_crlb"].get<double>()
                   << "\n  centroid noise " << sigma << " px\n"
                   << "  points sharing a blob with another LED in some view: " << merged.n << ", RMS " << merged.rms()
-                  << " mm, worst " << merged.worst << " (all points: RMS " << all.rms() << " mm)\n";
+                  << " mm, worst " << merged.worst << " (all points: RMS " << all.rms() << " mm)\n"
+                  << "  OK tool poses: " << ok_pose_worst_marker.n << ", worst marker error RMS "
+                  << ok_pose_worst_marker.rms() << " mm, largest " << ok_pose_worst_marker.worst << " mm\n";
         for (const auto& [name, s] : pair_stats) std::cout << "  pair " << name << " RMS " << s.rms() << " mm\n";
         std::cout << "  epipolar trap: trinocular mismatches " << trap_tri << ", binocular " << trap_bin << " of "
                   << trap_points << " points\n";
         for (const auto& cam : rig.cameras)
             std::cout << "  " << cam.name() << " blocked: RMS " << blocked[cam.name()].get<double>() << " mm, tracked "
-                      << blocked_tracked[cam.name()].get<double>() * 100 << "%\n";
+                      << blocked_tracked[cam.name()].get<double>() * 100 << "%, of the observable "
+                      << blocked_observable[cam.name()].get<double>() * 100 << "% ("
+                      << blocked_unobservable[cam.name()].get<int>() << " unobservable)\n";
         std::cout << "  handpiece tip RMS at 900 mm " << tip.rms() << " mm (" << tip.n << " poses)\n";
         if (calibrated) {
             const auto row = [](const char* what, double a, double b) {

@@ -242,6 +242,52 @@ MatchResult matchAndTriangulate(const CameraRig& rig, const std::vector<std::vec
     return out;
 }
 
+int dropSharedBlobViews(const CameraRig& rig, const std::vector<std::vector<Eigen::Vector2d>>& detections,
+                        const std::vector<std::vector<double>>& blob_radius, MatchResult& result,
+                        const MatchSettings& s) {
+    const std::size_t n = rig.cameras.size();
+    if (detections.size() != n || blob_radius.size() != n) throw Error("matching: one detection list per rig camera needed");
+    for (std::size_t c = 0; c < n; ++c) {
+        if (blob_radius[c].size() != detections[c].size()) throw Error("matching: one blob radius per detection needed");
+    }
+    std::vector<std::vector<int>> keep;  // per point: its detections after the drop
+    int dropped = 0;
+    for (const auto& p : result.points) {
+        std::vector<int> idx = p.detection;
+        for (std::size_t c = 0; c < n; ++c) {
+            const int d = p.detection[c];
+            if (d < 0) continue;
+            const Eigen::Vector2d& centre = detections[c][static_cast<std::size_t>(d)];
+            const double radius = blob_radius[c][static_cast<std::size_t>(d)];
+            const bool shared = std::any_of(result.points.begin(), result.points.end(), [&](const MatchedPoint& q) {
+                return &q != &p && q.group < 0 && q.detection[c] != d && rig.cameras[c].isInFront(q.point.point, 1.0) &&
+                       (rig.cameras[c].project(q.point.point) - centre).norm() < radius;
+            });
+            if (shared) idx[c] = -1;
+        }
+        dropped += p.views() - static_cast<int>(std::count_if(idx.begin(), idx.end(), [](int d) { return d >= 0; }));
+        keep.push_back(std::move(idx));
+    }
+    if (dropped == 0) return 0;
+    std::vector<MatchedPoint> points;
+    for (std::size_t i = 0; i < result.points.size(); ++i) {
+        MatchedPoint& p = result.points[i];
+        if (keep[i] == p.detection) {
+            points.push_back(std::move(p));
+            continue;
+        }
+        if (p.views() == 3 && p.group < 0) --result.trinocular;
+        if (std::count_if(keep[i].begin(), keep[i].end(), [](int d) { return d >= 0; }) < 2) continue;
+        MatchedPoint q = makePoint(rig, detections, keep[i], s);
+        q.group = p.group;
+        if (q.point.ok() && q.point.rms_px <= s.max_pair_rms_px) points.push_back(std::move(q));
+    }
+    result.points = std::move(points);
+    result.shared_blob_views += dropped;
+    countBinocular(result);
+    return dropped;
+}
+
 MatchResult matchPairNearest(const CameraRig& rig, const std::vector<std::vector<Eigen::Vector2d>>& detections,
                              std::size_t a, std::size_t b, const MatchSettings& s) {
     MatchResult out;

@@ -121,7 +121,10 @@ void TrinocularPipeline::detect(const std::vector<const Image*>& images, Pipelin
         report.full_scan = result.full_scan;
         switch (result.status) {
             case detection::DetectionStatus::OK:
-                for (const auto& b : result.blobs) report.detections.push_back(b.centre);
+                for (const auto& b : result.blobs) {
+                    report.detections.push_back(b.centre);
+                    report.blob_radii.push_back(0.5 * b.major);
+                }
                 ++seeing;
                 break;
             case detection::DetectionStatus::NO_BLOBS: break;
@@ -154,13 +157,19 @@ PipelineFrame TrinocularPipeline::process(const FrameSet& frames) {
     checkCameras(frames, out, images);
     detect(images, out);
     std::vector<std::vector<Eigen::Vector2d>> detections(rig_.cameras.size());
+    std::vector<std::vector<double>> radii(rig_.cameras.size());
     std::vector<bool> active(rig_.cameras.size(), false);
     for (std::size_t c = 0; c < rig_.cameras.size(); ++c) {
         const CameraReport& report = out.cameras[rig_.cameras[c].name()];
         active[c] = report.status == CameraStatus::OK;
-        if (active[c]) detections[c] = report.detections;
+        if (active[c]) {
+            detections[c] = report.detections;
+            radii[c] = report.blob_radii;
+        }
     }
     out.matches = matching::matchAndTriangulate(rig_, detections, active, settings_.matching);
+    if (settings_.matching.drop_shared_blob_views)
+        matching::dropSharedBlobViews(rig_, detections, radii, out.matches, settings_.matching);
     for (const auto& m : out.matches.points) {
         if (m.group < 0) out.points.push_back(m.point.point);
     }

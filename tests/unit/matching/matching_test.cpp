@@ -186,3 +186,73 @@ TEST(TrinocularMatcher, HundredsOfBlobsStayBounded) {
     EXPECT_TRUE(r.truncated);
     EXPECT_LE(r.points.size(), 600u * 3);
 }
+
+namespace {
+
+// A and B far apart in the left and middle images but 1.6 px apart in the right one, where their discs
+// join into one blob centred between them.
+struct JoinedInRight {
+    camera::CameraRig rig = camera::makeSimulatedRig({});
+    Eigen::Vector3d a{20, -15, 880}, b;
+    std::vector<std::vector<Eigen::Vector2d>> detections{3};
+    std::vector<std::vector<double>> radii{3};
+
+    JoinedInRight() {
+        const auto& right = rig.cameras[2];
+        b = right.center() + 1.08 * (a - right.center());  // on A's ray in the right camera, 8 % deeper
+        const Eigen::Vector3d shift = right.R().transpose() * Eigen::Vector3d(1, 0, 0);
+        for (int k = 0; k < 10 && (right.project(b) - right.project(a)).norm() < 1.6; ++k) b += 0.1 * shift;
+        for (std::size_t c = 0; c < 2; ++c) {
+            for (const auto& p : {a, b}) {
+                detections[c].push_back(rig.cameras[c].project(p));
+                radii[c].push_back(5.0);
+            }
+        }
+        detections[2].push_back(0.5 * (right.project(a) + right.project(b)));
+        radii[2].push_back(5.0 + 0.5 * (right.project(a) - right.project(b)).norm());
+    }
+    double error(const MatchedPoint& m) const { return std::min((m.point.point - a).norm(), (m.point.point - b).norm()); }
+};
+
+}  // namespace
+
+TEST(SharedBlobViews, AViewWhoseBlobHoldsAnotherLedIsDropped) {
+    JoinedInRight scene;
+    ASSERT_GT((scene.rig.cameras[0].project(scene.a) - scene.rig.cameras[0].project(scene.b)).norm(), 20.0);
+    auto r = matchAndTriangulate(scene.rig, scene.detections, kAll);
+    ASSERT_EQ(r.trinocular, 1);  // the joined blob completes one triple, biased by half the gap
+    ASSERT_EQ(r.points.size(), 2u);
+    double worst = 0.0;
+    for (const auto& m : r.points) worst = std::max(worst, scene.error(m));
+    EXPECT_GT(worst, 0.05);
+
+    EXPECT_EQ(dropSharedBlobViews(scene.rig, scene.detections, scene.radii, r), 1);
+    EXPECT_EQ(r.shared_blob_views, 1);
+    EXPECT_EQ(r.trinocular, 0);
+    EXPECT_EQ(r.binocular, 2);
+    ASSERT_EQ(r.points.size(), 2u);
+    for (const auto& m : r.points) {
+        EXPECT_EQ(m.detection[2], -1);
+        EXPECT_LT(scene.error(m), 1e-3);
+    }
+}
+
+TEST(SharedBlobViews, SeparateBlobsAreLeftAlone) {
+    const auto rig = camera::makeSimulatedRig({});
+    const auto pts = visiblePoints(rig, 7, 5);
+    const auto scene = project(rig, pts, 0.05, 5);
+    auto r = matchAndTriangulate(rig, scene.detections, kAll);
+    ASSERT_EQ(r.trinocular, 7);
+    std::vector<std::vector<double>> radii;
+    for (const auto& d : scene.detections) radii.emplace_back(d.size(), 8.0);
+    EXPECT_EQ(dropSharedBlobViews(rig, scene.detections, radii, r), 0);
+    EXPECT_EQ(r.trinocular, 7);
+    EXPECT_EQ(r.points.size(), 7u);
+}
+
+TEST(SharedBlobViews, OneRadiusPerDetectionIsRequired) {
+    JoinedInRight scene;
+    auto r = matchAndTriangulate(scene.rig, scene.detections, kAll);
+    scene.radii[1].pop_back();
+    EXPECT_THROW(dropSharedBlobViews(scene.rig, scene.detections, scene.radii, r), Error);
+}

@@ -26,6 +26,7 @@ struct MatchSettings {
     double max_view_residual_px = 0.5;    // a triple view off by more (e.g. two LEDs merged in it) is dropped
     double sigma_px = 0.05;               // centroid noise, for the covariance of each point
     bool binocular = true;                // match leftovers by camera pairs
+    bool drop_shared_blob_views = true;   // the tracking pipeline applies dropSharedBlobViews
     std::size_t max_candidates = 2000;    // bound on candidate pairs per camera pair (drapes, sunlight)
 };
 
@@ -43,12 +44,25 @@ struct MatchResult {
     int binocular = 0;           // unique points from two views
     int ambiguous_groups = 0;    // groups of alternative pair hypotheses
     bool truncated = false;      // max_candidates was reached: some leftovers were not matched
+    int shared_blob_views = 0;   // views dropped by dropSharedBlobViews
 };
 
 // `detections[c]` holds camera c's detected (distorted) centroids; an inactive camera has none.
 // `active[c]` says whether camera c delivered a usable frame.
 MatchResult matchAndTriangulate(const camera::CameraRig& rig, const std::vector<std::vector<Eigen::Vector2d>>& detections,
                                 const std::vector<bool>& active, const MatchSettings& settings = {});
+
+// Two LEDs whose discs join in one image give one blob there, centred between them; the point that
+// used it is biased by up to half their distance while its residuals stay small (on the collinear rig
+// most of the error lies along the epipolar line). The other LED is still triangulated from the
+// cameras where it is seen on its own. So: a view c of point P whose blob (radius blob_radius[c][d]
+// around detection d, e.g. the blob's semi-major axis) holds the projection of another unique point
+// is dropped, and P is re-triangulated from its other views (removed when fewer than two remain or
+// their fit is poor). Decided on the points as given, so the order of the points does not matter.
+// Returns the number of views dropped (also added to result.shared_blob_views).
+int dropSharedBlobViews(const camera::CameraRig& rig, const std::vector<std::vector<Eigen::Vector2d>>& detections,
+                        const std::vector<std::vector<double>>& blob_radius, MatchResult& result,
+                        const MatchSettings& settings = {});
 
 // Binocular-only matching of two cameras (the baseline the trinocular matcher is measured against):
 // each detection of `a` takes its nearest candidate on the epipolar line in `b`, without the third view.

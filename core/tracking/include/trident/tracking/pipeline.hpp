@@ -28,6 +28,7 @@ struct CameraReport {
     CameraStatus status = CameraStatus::MISSING;
     std::string message;                        // why, when not OK
     std::vector<Eigen::Vector2d> detections;    // accepted blob centres (distorted px)
+    std::vector<double> blob_radii;             // per detection: its blob's semi-major axis (px)
     bool full_scan = true;
 };
 
