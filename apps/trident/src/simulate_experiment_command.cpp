@@ -1,4 +1,4 @@
-// trident simulate experiment [--config F] [--trials N] [--seed S] [--budget] [--json] --out DIR
+// trident simulate experiment [--config F] [--trials N] [--seed S] [--budget] [--plots auto|vtk|svg] [--json] --out DIR
 #include <unistd.h>
 
 #include <iomanip>
@@ -6,12 +6,13 @@
 
 #include "commands.hpp"
 #include "trident/experiment/experiment.hpp"
+#include "trident/report_render/report_render.hpp"
 
 namespace trident::cli {
 
 Runner addSimulateExperimentCommand(CLI::App& parent) {
     struct Options {
-        std::string config, out;
+        std::string config, out, plots = "auto";
         int trials = -1;
         std::int64_t seed = -1;
         bool budget = false, json = false, quiet = false;
@@ -24,10 +25,14 @@ Runner addSimulateExperimentCommand(CLI::App& parent) {
     cmd->add_option("--seed", opt->seed, "Random seed")->check(CLI::NonNegativeNumber);
     cmd->add_option("--out", opt->out, "Output folder for report.json, report.csv, report.html")->required();
     cmd->add_flag("--budget", opt->budget, "Also run with one error source off at a time (error budget)");
+    cmd->add_option("--plots", opt->plots, "Report plot renderer: auto (VTK, else SVG), vtk (VTK or fail) or svg")
+        ->check(CLI::IsMember({"auto", "vtk", "svg"}));
     cmd->add_flag("--json", opt->json, "Print report.json on stdout");
     cmd->add_flag("--quiet", opt->quiet, "No progress on stderr");
     return [opt]() -> int {
         auto config = opt->config.empty() ? experiment::ExperimentConfig{} : experiment::loadConfig(opt->config);
+        report_render::RenderOptions render;
+        render.mode = report_render::parsePlotMode(opt->plots, "--plots");
         if (opt->trials > 0) config.trials = opt->trials;
         if (opt->seed >= 0) config.seed = static_cast<std::uint64_t>(opt->seed);
         std::string last_stage;
@@ -50,7 +55,8 @@ Runner addSimulateExperimentCommand(CLI::App& parent) {
             result = experiment::runExperiment(config, progress, std::filesystem::path(opt->out) / "logs");
         }
         if (!opt->quiet && tty) std::cerr << "\n";
-        experiment::writeReport(result, budget, opt->out);
+        const auto plots = report_render::renderPlots(experiment::trialRecords(result), render);
+        experiment::writeReport(result, budget, opt->out, plots);
         if (opt->json) {
             auto j = experiment::toJson(result);
             std::cout << j.dump(2) << "\n";
@@ -70,6 +76,7 @@ Runner addSimulateExperimentCommand(CLI::App& parent) {
             std::cout << "  budget: " << b.source << ": entry " << std::setprecision(3) << b.result.entry.mean
                       << " mm, exit " << b.result.exit.mean << " mm, angle " << b.result.angle.mean << " deg\n";
         }
+        std::cout << "plots: " << plots.renderer << " (" << plots.reason << ")\n";
         std::cout << "report: " << (std::filesystem::path(opt->out) / "report.html").string() << "\n";
         return kOk;
     };

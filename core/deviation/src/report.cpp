@@ -313,6 +313,14 @@ HtmlReport reportHtml(const std::vector<TrialRecord>& trials, const nlohmann::js
     return html;
 }
 
+void writeFigures(const ReportPlots& plots, const std::filesystem::path& out_dir) {
+    for (const auto& f : plots.figures) {
+        if (f.file.empty() || std::filesystem::path(f.file).filename() != f.file)
+            throw Error("report: figure file name \"" + f.file + "\" is not a plain file name");
+        writeText(out_dir / f.file, f.png);
+    }
+}
+
 void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
                  const nlohmann::json& parameters) {
     writeReport(trials, out_dir, parameters, {});
@@ -331,11 +339,7 @@ void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::
     std::filesystem::create_directories(out_dir, ec);
     if (ec || !std::filesystem::is_directory(out_dir))
         throw Error(out_dir.string() + ": cannot create the report folder" + (ec ? " (" + ec.message() + ")" : ""));
-    for (const auto& f : plots.figures) {
-        if (f.file.empty() || std::filesystem::path(f.file).filename() != f.file)
-            throw Error("report: figure file name \"" + f.file + "\" is not a plain file name");
-        writeText(out_dir / f.file, f.png);
-    }
+    writeFigures(plots, out_dir);
     writeText(out_dir / "report.json", reportJson(trials, parameters, plots).dump(2) + "\n");
     writeText(out_dir / "report.csv", reportCsv(trials));
     auto html = reportHtml(trials, parameters, "Trident deviation report", plots);

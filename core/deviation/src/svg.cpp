@@ -262,4 +262,28 @@ std::string axisLabel(double v, int decimals) {
     return buf;
 }
 
+std::vector<std::string> siteLabels(const std::vector<TrialRecord>& trials) {
+    std::vector<std::string> out(trials.size());
+    std::vector<bool> taken(trials.size(), false);
+    for (std::size_t i = 0; i < trials.size(); ++i) {
+        if (taken[i]) continue;
+        std::vector<std::size_t> site;
+        for (std::size_t j = i; j < trials.size(); ++j) {
+            if (!taken[j] && (trials[j].planned_entry - trials[i].planned_entry).norm() < 1.0) {
+                taken[j] = true;
+                site.push_back(j);
+            }
+        }
+        std::string text = trials[i].label;
+        if (site.size() > 3) {
+            text.append(" ... ").append(trials[site.back()].label);
+            text.append(" (").append(std::to_string(site.size())).append(" trials)");
+        } else {
+            for (std::size_t k = 1; k < site.size(); ++k) text.append(", ").append(trials[site[k]].label);
+        }
+        out[i] = text;
+    }
+    return out;
+}
+
 }  // namespace trident::deviation

@@ -18,7 +18,11 @@ std::string num(double v, int digits = 3) {
 
 config::Json statsJson(const Stats& s) { return {{"mean", s.mean}, {"std", s.std}, {"max", s.max}, {"n", s.n}}; }
 
-std::vector<deviation::TrialRecord> records(const ExperimentResult& r) {
+std::string meanStd(const Stats& s, int digits) { return num(s.mean, digits) + " ± " + num(s.std, digits); }
+
+}  // namespace
+
+std::vector<deviation::TrialRecord> trialRecords(const ExperimentResult& r) {
     std::vector<deviation::TrialRecord> out;
     for (const auto& t : r.trials) {
         out.push_back(deviation::makeTrialRecord("trial " + std::to_string(t.index + 1), t.planned_entry,
@@ -26,10 +30,6 @@ std::vector<deviation::TrialRecord> records(const ExperimentResult& r) {
     }
     return out;
 }
-
-std::string meanStd(const Stats& s, int digits) { return num(s.mean, digits) + " ± " + num(s.std, digits); }
-
-}  // namespace
 
 config::Json toJson(const ExperimentResult& r) {
     config::Json trials = config::Json::array();
@@ -60,11 +60,15 @@ config::Json toJson(const ExperimentResult& r) {
             {"seconds", r.seconds}};
 }
 
-void writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budget, const std::filesystem::path& out) {
+void writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budget, const std::filesystem::path& out,
+                 const deviation::ReportPlots& plots) {
     std::filesystem::create_directories(out);
-    const auto recs = records(r);
+    const auto recs = trialRecords(r);
     auto j = toJson(r);
-    j["reference"] = deviation::reportJson(recs)["reference"];
+    const auto deviation_json = deviation::reportJson(recs, {}, plots);
+    j["reference"] = deviation_json["reference"];
+    j["plots"] = deviation_json["plots"];
+    deviation::writeFigures(plots, out);
     if (!budget.empty()) {
         config::Json b = config::Json::array();
         for (const auto& line : budget) {
@@ -85,7 +89,7 @@ void writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budge
         f << deviation::reportCsv(recs);
         if (!f) throw Error((out / "report.csv").string() + ": cannot be written");
     }
-    auto html = deviation::reportHtml(recs, toJson(r.config), "Trident simulated phantom experiment");
+    auto html = deviation::reportHtml(recs, toJson(r.config), "Trident simulated phantom experiment", plots);
     html.addHeading("Table 2 layout: comparison of implant methods (means)");
     std::vector<std::vector<std::string>> t2 = {{"Manual operation [11]", "1.67", "2.51", "7.69"},
                                                 {"Block et al. [24]", "1.37", "1.56", "3.62"},

@@ -367,7 +367,9 @@ void snapshotView(vtkRenderWindow* win, const double viewport[4], const SceneVie
     ren->SetUseDepthPeeling(1);  // the translucent implants
     ren->SetBackground(1, 1, 1);
     win->AddRenderer(ren);
-    for (const auto& t : trials) {
+    const auto labels = deviation::siteLabels(trials);
+    for (std::size_t i = 0; i < trials.size(); ++i) {
+        const auto& t = trials[i];
         const Vector3d axis = t.planned_apex - t.planned_entry;
         const double length = axis.norm();
         const Vector3d u = axis / length;
@@ -429,9 +431,10 @@ void snapshotView(vtkRenderWindow* win, const double viewport[4], const SceneVie
             cloud->GetProperty()->RenderPointsAsSpheresOn();
             ren->AddActor(cloud);
         }
+        if (labels[i].empty()) continue;
         vtkNew<vtkBillboardTextActor3D> label;
-        label->SetInput(t.label.c_str());
-        const Vector3d at = t.planned_entry - u * 1.0;
+        label->SetInput(labels[i].c_str());
+        const Vector3d at = t.planned_entry - u * 1.0 + e1 * (r + 0.6);  // beside the implant: seen along its axis too
         label->SetPosition(at.x(), at.y(), at.z());
         styleText(label->GetTextProperty(), 14, true);
         ren->AddActor(label);

@@ -66,6 +66,16 @@ TEST(Experiment, CliWritesTheReportAndReplayableLogs) {
     EXPECT_EQ(j["parameters"]["blocked_fraction"], 0.3);
     EXPECT_EQ(j["parameters"]["tremor_mm"], 0.1);
     for (const char* f : {"report.json", "report.csv", "report.html"}) EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+    // The plots: VTK figures written beside the page, or the SVG fallback with its reason.
+    std::ifstream report_json(dir / "out" / "report.json");
+    const auto report = nlohmann::json::parse(report_json);
+    const auto& plots = report.at("plots");
+    ASSERT_TRUE(plots.at("renderer") == "vtk" || plots.at("renderer") == "svg") << plots.dump();
+    EXPECT_FALSE(plots.at("reason").get<std::string>().empty());
+    if (plots.at("renderer") == "vtk") {
+        ASSERT_EQ(plots.at("files").size(), 3u);
+        for (const auto& f : plots.at("files")) EXPECT_GT(fs::file_size(dir / "out" / f.get<std::string>()), 1000u) << f;
+    }
     std::ifstream html(dir / "out" / "report.html");
     const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
     EXPECT_NE(page.find("Table 2"), std::string::npos);

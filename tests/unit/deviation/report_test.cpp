@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "trident/deviation/plot_axes.hpp"
 #include "trident/deviation/report.hpp"
 #include "trident/sdk/errors.hpp"
 
@@ -204,4 +205,19 @@ TEST(Report, PlotsAreStatedAndPngFiguresReplaceTheSvg) {
     EXPECT_EQ(j["plots"]["files"], nlohmann::json::array({"one.png", "two.png"}));
     plots.figures = {{"../escape.png", "bad", "X"}};
     EXPECT_THROW(dv::writeReport(trials(), dir, {}, {}, plots), trident::Error);
+}
+
+TEST(SiteLabels, TrialsAtOneSiteShareOneLabel) {
+    const Vector3d e(10, 20, 30), a(10, 20, 40), far(25, 20, 30);
+    std::vector<dv::TrialRecord> t;
+    for (int i = 1; i <= 5; ++i)  // five trials at one site, within 1 mm of each other
+        t.push_back(dv::makeTrialRecord("trial " + std::to_string(i), e + Vector3d(0.1 * i, 0, 0), a, e, a));
+    t.push_back(dv::makeTrialRecord("other", far, far + Vector3d(0, 0, 10), far, far + Vector3d(0, 0, 10)));
+    t.push_back(dv::makeTrialRecord("other 2", far, far + Vector3d(0, 0, 10), far, far + Vector3d(0, 0, 10)));
+    const auto labels = dv::siteLabels(t);
+    ASSERT_EQ(labels.size(), t.size());
+    EXPECT_EQ(labels[0], "trial 1 ... trial 5 (5 trials)");
+    for (int i = 1; i < 5; ++i) EXPECT_EQ(labels[static_cast<std::size_t>(i)], "");
+    EXPECT_EQ(labels[5], "other, other 2");
+    EXPECT_EQ(labels[6], "");
 }

@@ -1,6 +1,9 @@
 #pragma once
-// Axis helpers shared by the report's plot renderers (SVG here, VTK in core/report_render).
+// Axis and label helpers shared by the report's plot renderers (SVG here, VTK in core/report_render).
 #include <string>
+#include <vector>
+
+#include "trident/deviation/report.hpp"
 
 namespace trident::deviation {
 
@@ -9,5 +12,10 @@ double niceStep(double raw);
 
 // `v` with `decimals` fixed decimals, for axis labels.
 std::string axisLabel(double v, int decimals = 1);
+
+// One label per planned site: trials planned within 1 mm of one another's entry share the label of
+// the first ("trial 1, trial 2", or "trial 1 ... trial 10 (10 trials)" beyond three); the other
+// trials of the site get an empty one.
+std::vector<std::string> siteLabels(const std::vector<TrialRecord>& trials);
 
 }  // namespace trident::deviation

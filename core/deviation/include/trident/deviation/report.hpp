@@ -93,6 +93,9 @@ std::string reportCsv(const std::vector<TrialRecord>& trials);
 HtmlReport reportHtml(const std::vector<TrialRecord>& trials, const nlohmann::json& parameters = {},
                       const std::string& title = "Trident deviation report", const ReportPlots& plots = {});
 
+// Writes each PNG figure of `plots` into out_dir under its file name (a plain name, else trident::Error).
+void writeFigures(const ReportPlots& plots, const std::filesystem::path& out_dir);
+
 // Writes out_dir/report.json ({"trials": [...], "summary": {...}, "parameters": ..., "reference": [...]}),
 // out_dir/report.csv (one row per trial, then mean / std / population_std / max rows) and
 // out_dir/report.html (and the PNG figures of `plots`, by their file names); creates out_dir. `extend`

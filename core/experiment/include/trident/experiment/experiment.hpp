@@ -16,6 +16,7 @@
 
 #include "trident/camera/simulated_rig.hpp"
 #include "trident/config/json_reader.hpp"
+#include "trident/deviation/report.hpp"
 
 namespace trident::experiment {
 
@@ -100,6 +101,11 @@ struct BudgetLine {
 std::vector<BudgetLine> runBudget(const ExperimentConfig& config, const Progress& progress = {},
                                   const std::filesystem::path& log_dir = {});
 config::Json toJson(const ExperimentResult& r);
-void writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budget, const std::filesystem::path& out);
+// The trials as deviation records (plan and actual axis in the image frame), for the report's plots.
+std::vector<deviation::TrialRecord> trialRecords(const ExperimentResult& r);
+// `plots` are the report's figures (default: the built-in SVG ones); the page and report.json's
+// "plots" say which renderer drew them.
+void writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budget, const std::filesystem::path& out,
+                 const deviation::ReportPlots& plots = {});
 
 }  // namespace trident::experiment
