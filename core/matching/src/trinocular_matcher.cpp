@@ -250,18 +250,32 @@ int dropSharedBlobViews(const CameraRig& rig, const std::vector<std::vector<Eige
     for (std::size_t c = 0; c < n; ++c) {
         if (blob_radius[c].size() != detections[c].size()) throw Error("matching: one blob radius per detection needed");
     }
+    struct Projected {
+        std::size_t point;
+        int detection;  // the point's own detection in that camera, -1 if none
+        Eigen::Vector2d pixel;
+    };
+    std::vector<std::vector<Projected>> unique(n);  // per camera: the unique points' projections, once
+    for (std::size_t i = 0; i < result.points.size(); ++i) {
+        const auto& q = result.points[i];
+        if (q.group >= 0) continue;
+        for (std::size_t c = 0; c < n; ++c) {
+            if (rig.cameras[c].isInFront(q.point.point, 1.0))
+                unique[c].push_back({i, q.detection[c], rig.cameras[c].project(q.point.point)});
+        }
+    }
     std::vector<std::vector<int>> keep;  // per point: its detections after the drop
     int dropped = 0;
-    for (const auto& p : result.points) {
+    for (std::size_t i = 0; i < result.points.size(); ++i) {
+        const auto& p = result.points[i];
         std::vector<int> idx = p.detection;
         for (std::size_t c = 0; c < n; ++c) {
             const int d = p.detection[c];
             if (d < 0) continue;
             const Eigen::Vector2d& centre = detections[c][static_cast<std::size_t>(d)];
             const double radius = blob_radius[c][static_cast<std::size_t>(d)];
-            const bool shared = std::any_of(result.points.begin(), result.points.end(), [&](const MatchedPoint& q) {
-                return &q != &p && q.group < 0 && q.detection[c] != d && rig.cameras[c].isInFront(q.point.point, 1.0) &&
-                       (rig.cameras[c].project(q.point.point) - centre).norm() < radius;
+            const bool shared = std::any_of(unique[c].begin(), unique[c].end(), [&](const Projected& q) {
+                return q.point != i && q.detection != d && (q.pixel - centre).norm() < radius;
             });
             if (shared) idx[c] = -1;
         }
