@@ -172,6 +172,30 @@ TEST(TrackingService, AStoppedTrackerIsNeverShownAsLive) {
     for (const auto& [name, status] : s.cameras) EXPECT_EQ(status, CameraStatus::MISSING) << name;
 }
 
+// The site's safety.stale_after_ms decides when a pose stops being live: 300 ms after the latest
+// frame it is STALE under the default 100 ms limit, and still usable under a 1000 ms one.
+TEST(TrackingService, TheSiteSetsTheStaleLimit) {
+    for (const double limit_ms : {100.0, 1000.0}) {
+        auto site = qaSite();
+        site.safety.stale_after_ms = limit_ms;
+        TrackingService tracking(site);
+        EXPECT_DOUBLE_EQ(tracking.staleAfterMs(), limit_ms);
+        ASSERT_TRUE(tracking.start()) << tracking.lastError();
+        waitFrames(tracking, 5);
+        const auto s = tracking.snapshot(SteadyClock::now() + std::chrono::milliseconds(300));
+        ASSERT_FALSE(s.tools.empty());
+        for (const auto& t : s.tools) {
+            if (limit_ms < 300.0) {
+                EXPECT_EQ(t.status, ToolStatus::STALE) << t.name;
+                EXPECT_FALSE(t.pose.has_value()) << t.name;
+            } else {
+                EXPECT_TRUE(isUsable(t.status)) << t.name << " " << toString(t.status);
+            }
+        }
+        tracking.stop();
+    }
+}
+
 TEST(TrackingService, AMissingTrackerPluginIsAMessageNotACrash) {
     auto site = qaSite();
     site.tracker->plugin = "no_such_tracker";
@@ -273,7 +297,8 @@ TEST(CaseModel, TheWholeCaseMatchesTheSimulatedTruthAndReopens) {
         EXPECT_LT((err * plan.apex_mm - plan.apex_mm).norm(), 0.4);
         model.completeRegistration();
         // 5. Navigate while the QA hand drills 0.8 mm off and 3 degrees tilted.
-        tracking.setNavigator(model.makeNavigator("handpiece", "reference", &tracking.session().events()));
+        tracking.setNavigator(model.makeNavigator("handpiece", "reference", tracking.staleAfterMs(),
+                                                    &tracking.session().events()));
         qa->hover(plan.entry_mm, plan.apex_mm);
         waitFrames(tracking, 10);
         auto snap = tracking.snapshot();

@@ -52,6 +52,21 @@ TEST(SiteConfig, LoadsAFullSite) {
     EXPECT_EQ(site.log.level, "debug");
 }
 
+TEST(SiteConfig, SafetyStaleLimitIsReadAndRangeChecked) {
+    trident::test::TempDir dir;
+    const auto with = [&](const std::string& safety) {
+        return loadSiteConfig(dir.write("site.json", R"({"site": "x", "safety": )" + safety + "}"));
+    };
+    EXPECT_DOUBLE_EQ(loadSiteConfig(dir.write("plain.json", R"({"site": "x"})")).safety.stale_after_ms, 100.0);
+    EXPECT_DOUBLE_EQ(with(R"({"stale_after_ms": 250})").safety.stale_after_ms, 250.0);
+    for (const char* bad : {R"({"stale_after_ms": 5})", R"({"stale_after_ms": 5000})", R"({"stale_after_ms": "x"})"}) {
+        const auto msg = siteError(std::string(R"({"site": "x", "safety": )") + bad + "}");
+        EXPECT_NE(msg.find("/safety/stale_after_ms"), std::string::npos) << msg;
+    }
+    const auto msg = siteError(R"({"site": "x", "safety": {"stale_ms": 50}})");
+    EXPECT_NE(msg.find("/safety/stale_ms: unknown key"), std::string::npos) << msg;
+}
+
 TEST(SiteConfig, UnknownTopLevelKeyIsAnError) {
     const auto msg = siteError(R"({"site": "x", "trackr": {}})");
     EXPECT_NE(msg.find("site.json: /trackr: unknown key"), std::string::npos) << msg;

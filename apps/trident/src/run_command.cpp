@@ -169,16 +169,18 @@ Runner addRunCommand(CLI::App& app) {
         const auto log_file = kernel::startSessionLog(site.log.dir.value_or(kernel::defaultLogDir()), site.log.level);
         spdlog::info("site '{}' from {}; session log {}", site.name, site.file.string(), log_file.string());
 
+        const double stale_after_ms = site.safety.stale_after_ms;
         kernel::Session session(std::move(site));
         session.events().subscribe([](const kernel::Event& e) { spdlog::log(levelOf(e.severity), "{}", e.message); });
         session.announcePlugins();
-        kernel::TrackingMonitor monitor(session.events());
+        kernel::TrackingMonitor monitor(session.events(), 1.0, stale_after_ms / 1000.0);
         std::unique_ptr<CaseNavigation> nav;
         if (workflow) {
             char stamp[32];
             const std::time_t wall = std::time(nullptr);
             std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::gmtime(&wall));
             const auto log_path = workflow->folder() / (std::string("navigation-") + stamp + ".jsonl");
+            setup->options.stale_after_ms = stale_after_ms;
             auto navigator = setup->makeNavigator(&session.events());
             nav.reset(new CaseNavigation{*workflow, navigator, navigation::SessionLogWriter(log_path, navigator),
                                          std::nullopt, {}});

@@ -998,7 +998,8 @@ void MainWindow::onRegistrationChanged() {
 }
 
 void MainWindow::startNavigation() {
-    auto nav = case_->makeNavigator(tracking_->instrumentTool(), tracking_->referenceTool(), &tracking_->session().events());
+    auto nav = case_->makeNavigator(tracking_->instrumentTool(), tracking_->referenceTool(), tracking_->staleAfterMs(),
+                                    &tracking_->session().events());
     if (!nav) {
         say("Navigation needs the plan, the instrument and the registration", true);
         return;

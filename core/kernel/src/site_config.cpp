@@ -59,7 +59,8 @@ DeviceSpec readDevice(const JsonReader& node, const fs::path& base, bool recorda
 SiteConfig loadSiteConfig(const fs::path& file) {
     const config::Json json = config::readJsonFile(file);
     const JsonReader root(json, file.string());
-    root.expectObject({"site", "plugins", "tracker", "frame_source", "sinks", "tools", "calibration", "logging", "gui"});
+    root.expectObject({"site", "plugins", "tracker", "frame_source", "sinks", "tools", "calibration", "logging", "gui",
+                       "safety"});
     SiteConfig site;
     site.file = file;
     const fs::path base = fs::absolute(file).parent_path();
@@ -118,6 +119,10 @@ SiteConfig loadSiteConfig(const fs::path& file) {
             site.gui.alarm_sound = *sound == "tone" ? *sound : resolve(base, *sound).string();
         }
         site.gui.alarm_volume = gui->optionalNumber("alarm_volume", 1.0, 0.0, 1.0);
+    }
+    if (auto safety = root.optionalChild("safety")) {
+        safety->expectObject({"stale_after_ms"});
+        site.safety.stale_after_ms = safety->optionalNumber("stale_after_ms", site.safety.stale_after_ms, 10.0, 1000.0);
     }
     return site;
 }

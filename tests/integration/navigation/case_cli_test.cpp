@@ -47,7 +47,8 @@ struct CaseFixture {
                                     {{"tool", "reference"}, {"type", "static"}, {"position", arr(kReference)},
                                      {"rotation_deg", {0, 0, 0}}}})}}}}},
                   {"tools", {src + "/resources/tools/handpiece_t.json", src + "/resources/tools/reference_jaw.json"}},
-                  {"logging", {{"dir", (dir.path() / "logs").string()}}}};
+                  {"logging", {{"dir", (dir.path() / "logs").string()}}},
+                  {"safety", {{"stale_after_ms", 250}}}};
         site = dir.write("site.json", s.dump(2));
         entry = kPivot - kReference;  // the pivot in the reference frame = the image frame (identity registration)
         const Eigen::Vector3d apex = entry + 8.0 * Eigen::Vector3d(0.0, 0.17, -0.985).normalized();
@@ -172,6 +173,12 @@ TEST(CaseCli, RunNavigatesTheCaseLiveAndItsLogReplaysExactly) {
     const auto nav = json::parse(in);
     EXPECT_GT(nav.at("frames").get<int>(), 60);
     EXPECT_EQ(nav.at("valid_frames"), nav.at("frames"));
+    {  // the site's stale limit reached the navigator
+        std::ifstream log(nav.at("session_log").get<std::string>());
+        std::string header;
+        ASSERT_TRUE(std::getline(log, header));
+        EXPECT_EQ(json::parse(header).at("options").at("stale_after_ms"), 250.0) << header;
+    }
     const auto replay = runStdout("replay " + nav.at("session_log").get<std::string>() + " --json");
     ASSERT_EQ(replay.code, 0) << replay.out;
     const auto rj = json::parse(replay.out);

@@ -304,9 +304,10 @@ void CaseModel::completeRegistration() {
 
 std::unique_ptr<navigation::Navigator> CaseModel::makeNavigator(const std::string& instrument_tool,
                                                                 const std::string& reference_tool,
-                                                                kernel::EventBus* events) const {
+                                                                double stale_after_ms, kernel::EventBus* events) const {
     if (!plan_ || !instrument_ || !registration_.result) return nullptr;
     navigation::NavigatorOptions o;
+    o.stale_after_ms = stale_after_ms;
     o.instrument_tool = instrument_tool;
     o.reference_tool = reference_tool;
     if (image_) {

@@ -32,8 +32,8 @@ const ToolState* TrackingSnapshot::tool(const std::string& name) const {
     return nullptr;
 }
 
-TrackingService::TrackingService(kernel::SiteConfig site, double stale_after_ms)
-    : session_(std::move(site)), stale_after_ms_(stale_after_ms) {
+TrackingService::TrackingService(kernel::SiteConfig site)
+    : stale_after_ms_(site.safety.stale_after_ms), session_(std::move(site)) {
     subscription_ = session_.events().subscribe([this](const kernel::Event& e) {
         std::lock_guard lock(events_mutex_);
         events_.push_back({next_seq_++, e});

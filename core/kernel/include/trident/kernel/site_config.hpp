@@ -32,6 +32,12 @@ struct GuiSettings {
     double alarm_volume = 1.0;  // "alarm_volume": 0..1
 };
 
+// Safety limits shared by every front end ("safety" in the site file).
+struct SafetySettings {
+    // "stale_after_ms": a pose older than this when it is shown is STALE, never live (10..1000).
+    double stale_after_ms = 100.0;
+};
+
 struct SiteConfig {
     std::filesystem::path file;
     std::string name;
@@ -44,6 +50,7 @@ struct SiteConfig {
     std::optional<std::filesystem::path> calibration;
     LogSettings log;
     GuiSettings gui;
+    SafetySettings safety;
 };
 
 SiteConfig loadSiteConfig(const std::filesystem::path& file);

@@ -139,9 +139,9 @@ public:
     const RegistrationState& registration() const { return registration_; }
     std::optional<RigidTransform> referenceToImage() const;
 
-    // Step 5: navigate.
+    // Step 5: navigate. Guidance from a pose older than stale_after_ms is STALE (the site's safety limit).
     std::unique_ptr<navigation::Navigator> makeNavigator(const std::string& instrument_tool,
-                                                         const std::string& reference_tool,
+                                                         const std::string& reference_tool, double stale_after_ms,
                                                          kernel::EventBus* events) const;
     void completeNavigation(const std::vector<Eigen::Vector3d>& drilled_path_mm);
     const std::vector<Eigen::Vector3d>& drilledPath() const { return drilled_path_; }

@@ -59,8 +59,10 @@ struct Recording {
 
 class TrackingService {
 public:
-    // Scans the plugins with the site's policy (refusals are published on the bus, see events()).
-    explicit TrackingService(kernel::SiteConfig site, double stale_after_ms = 100.0);
+    // Scans the plugins with the site's policy (refusals are published on the bus, see events()). A pose
+    // older than the site's safety.stale_after_ms is never shown as live.
+    explicit TrackingService(kernel::SiteConfig site);
+    double staleAfterMs() const { return stale_after_ms_; }
     ~TrackingService();
     TrackingService(const TrackingService&) = delete;
     TrackingService& operator=(const TrackingService&) = delete;
@@ -106,8 +108,8 @@ public:
 private:
     void run(std::shared_ptr<TrackerDevice> tracker);
 
+    double stale_after_ms_;  // before session_: read from the site before the session takes it
     kernel::Session session_;
-    double stale_after_ms_;
     std::string instrument_tool_ = "handpiece", reference_tool_ = "reference";
     std::unique_ptr<kernel::TrackingMonitor> monitor_;
     std::thread thread_;
