@@ -21,7 +21,7 @@ if(NOT TRIDENT_XVFB)
     return()
 endif()
 find_package(Qt5 COMPONENTS Test REQUIRED)
-trident_add_test(gui_app_test LABEL gui SOURCES app_test.cpp LIBS trident_gui_widgets Qt5::Test)
+trident_add_test(gui_app_test LABEL gui SOURCES app_test.cpp LIBS trident_gui_widgets trident_virtual_display Qt5::Test)
 add_dependencies(gui_app_test simulated_tracker trident_gui)
 target_compile_definitions(gui_app_test PRIVATE TRIDENT_GUI_BIN="$<TARGET_FILE:trident_gui>"
     TRIDENT_GUI_SHOTS="${CMAKE_CURRENT_BINARY_DIR}/screenshots")

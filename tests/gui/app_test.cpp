@@ -26,8 +26,7 @@
 #include <numbers>
 #include <cstdlib>
 #include <filesystem>
-#include <csignal>
-#include <sys/wait.h>
+#include <optional>
 #include <unistd.h>
 
 #include "../unit/test_files.hpp"
@@ -37,6 +36,7 @@
 #include "trident/instrument_calibration/instrument_file.hpp"
 #include "trident/kernel/site_config.hpp"
 #include "trident/phantom/phantom.hpp"
+#include "trident/virtual_display/virtual_display.hpp"
 
 using namespace trident;
 using namespace trident::gui;
@@ -46,40 +46,22 @@ using navigation::Step;
 namespace {
 
 // With TRIDENT_GUI_TEST_XVFB=1 (set by tests/gui/CMakeLists.txt) each test process starts its own Xvfb
-// (software OpenGL) and stops it at exit; otherwise the current DISPLAY is used.
+// (software OpenGL), stopped at exit; otherwise the current DISPLAY is used.
 class OwnXvfb {
 public:
     OwnXvfb() {
         const char* want = std::getenv("TRIDENT_GUI_TEST_XVFB");
         if (!want || std::string(want) != "1") return;
-        int fds[2];
-        if (pipe(fds) != 0) return;
-        pid_ = fork();
-        if (pid_ == 0) {
-            close(fds[0]);
-            const std::string fd = std::to_string(fds[1]);
-            execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "1920x1080x24", "-nolisten", "tcp",
-                   static_cast<char*>(nullptr));
-            _exit(127);
-        }
-        close(fds[1]);
-        std::string number;
-        char c = 0;
-        while (read(fds[0], &c, 1) == 1 && c != '\n') number += c;
-        close(fds[0]);
-        if (!number.empty()) setenv("DISPLAY", (":" + number).c_str(), 1);
+        trident::virtual_display::VirtualDisplayOptions options;
+        options.force = true;
+        display_.emplace(options);
+        setenv("DISPLAY", display_->name().c_str(), 1);
         setenv("QT_QPA_PLATFORM", "xcb", 1);
         setenv("LIBGL_ALWAYS_SOFTWARE", "1", 1);
     }
-    ~OwnXvfb() {
-        if (pid_ > 0) {
-            kill(pid_, SIGTERM);
-            waitpid(pid_, nullptr, 0);
-        }
-    }
 
 private:
-    pid_t pid_ = -1;
+    std::optional<trident::virtual_display::VirtualDisplay> display_;
 };
 
 QApplication& app() {
