@@ -30,6 +30,7 @@
 #include <unistd.h>
 
 #include "../unit/test_files.hpp"
+#include "gui_test_support.hpp"
 #include "app.hpp"
 #include "main_window.hpp"
 #include "trident/deviation/deviation.hpp"
@@ -90,25 +91,8 @@ fs::path shots() {
     return d;
 }
 
-kernel::SiteConfig qaSite(const std::string& file = "qa_gui.json") {
-    auto site = kernel::loadSiteConfig(fs::path(TRIDENT_SOURCE_DIR) / "resources" / "sites" / file);
-    site.plugin_dirs.push_back(TRIDENT_PLUGIN_DIR);
-    return site;
-}
-
-fs::path phantomDir() {
-    static const fs::path dir = [] {
-        // Each test runs in its own process, several at once: each writes its own phantom.
-        static const test::TempDir tmp;
-        const fs::path d = tmp.path() / "phantom";
-        fs::create_directories(d);
-        phantom::PhantomOptions o;
-        o.voxel_mm = 0.4;
-        phantom::writePhantom(phantom::generateJawPhantom(o), d);
-        return d;
-    }();
-    return dir;
-}
+using test::phantomDir;
+using test::qaSite;
 
 template <typename T>
 T* child(MainWindow& w, const char* name) {

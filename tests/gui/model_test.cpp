@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "../unit/test_files.hpp"
+#include "gui_test_support.hpp"
 #include "trident/deviation/deviation.hpp"
 #include "trident/gui/case_model.hpp"
 #include "trident/gui/panoramic.hpp"
@@ -22,32 +23,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-kernel::SiteConfig qaSite() {
-    auto site = kernel::loadSiteConfig(fs::path(TRIDENT_SOURCE_DIR) / "resources" / "sites" / "qa_gui.json");
-    site.plugin_dirs.push_back(TRIDENT_PLUGIN_DIR);
-    return site;
-}
+using test::phantomDir;
+using test::qaSite;
 
 fs::path workDir(const std::string& name) {
     const fs::path d = fs::path(TRIDENT_BINARY_DIR) / "tests" / "gui" / "work" / name;
     fs::remove_all(d);
     fs::create_directories(d);
     return d;
-}
-
-// A small phantom (0.4 mm voxels) written once per test binary run.
-fs::path phantomDir() {
-    static const fs::path dir = [] {
-        // Each test runs in its own process, several at once: each writes its own phantom.
-        static const test::TempDir tmp;
-        const fs::path d = tmp.path() / "phantom";
-        fs::create_directories(d);
-        phantom::PhantomOptions o;
-        o.voxel_mm = 0.4;
-        phantom::writePhantom(phantom::generateJawPhantom(o), d);
-        return d;
-    }();
-    return dir;
 }
 
 // Waits until the tracker has delivered `n` more frames (the simulator runs in real time at 60 Hz).

@@ -1,6 +1,5 @@
 // trident report (single trial and series) and the deviation_report plugin through the registry.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -8,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "../../unit/test_files.hpp"
 #include "../cli_run.hpp"
 #include "trident/kernel/plugin_registry.hpp"
 
@@ -17,14 +17,10 @@ using trident::test::runStdout;
 
 namespace {
 
-fs::path dir() {
-    static const fs::path d = [] {
-        auto p = fs::temp_directory_path() / ("trident_report_cli_" + std::to_string(::getpid()));
-        fs::remove_all(p);
-        fs::create_directories(p);
-        return p;
-    }();
-    return d;
+// This process's folder, removed at exit.
+const fs::path& dir() {
+    static const trident::test::TempDir d;
+    return d.path();
 }
 
 std::string write(const std::string& name, const std::string& text) {
@@ -33,12 +29,7 @@ std::string write(const std::string& name, const std::string& text) {
     return p.string();
 }
 
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
+using trident::test::readFile;
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
@@ -114,8 +105,8 @@ TEST(ReportCli, SingleTrialFromBoreholePoints) {
     EXPECT_NEAR(t["exit_mm"].get<double>(), std::hypot(dx, dz), 1e-6);
     EXPECT_EQ(t["fit"]["points"].get<int>(), 22);
     for (const char* f : {"report.json", "report.csv", "report.html"}) EXPECT_TRUE(fs::exists(out / f)) << f;
-    EXPECT_EQ(nlohmann::json::parse(slurp(out / "report.json")), j);
-    const auto html = slurp(out / "report.html");
+    EXPECT_EQ(nlohmann::json::parse(readFile(out / "report.json")), j);
+    const auto html = readFile(out / "report.html");
     expectSelfContained(html);
     // Default --plots auto: VTK on a private Xvfb (the tests run without DISPLAY), PNGs embedded.
     EXPECT_EQ(j["plots"]["renderer"], "vtk") << j["plots"].dump();
@@ -149,7 +140,7 @@ TEST(ReportCli, SeriesSummary) {
     EXPECT_EQ(j["parameters"]["seed"], 5);
     EXPECT_EQ(j["plots"]["renderer"], "svg");
     EXPECT_TRUE(contains(j["plots"]["reason"].get<std::string>(), "requested")) << j["plots"].dump();
-    EXPECT_EQ(count(slurp(out / "report.html"), "<svg"), 3u);
+    EXPECT_EQ(count(readFile(out / "report.html"), "<svg"), 3u);
     const auto text = run("report --trials " + trials + " --out " + out.string() + " --plots svg");
     EXPECT_EQ(text.code, 0);
     EXPECT_TRUE(contains(text.out, "mean")) << text.out;
@@ -167,11 +158,11 @@ TEST(ReportCli, PlotsFallBackToSvgWithoutDisplayOrXvfb) {
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_TRUE(contains(r.out, "plots: svg (fallback to SVG: VTK rendering unavailable")) << r.out;
     EXPECT_TRUE(contains(r.out, "Xvfb is not found on PATH")) << r.out;
-    const auto j = nlohmann::json::parse(slurp(out / "report.json"));
+    const auto j = nlohmann::json::parse(readFile(out / "report.json"));
     EXPECT_EQ(j["plots"]["renderer"], "svg");
     EXPECT_TRUE(contains(j["plots"]["reason"].get<std::string>(), "fallback to SVG")) << j["plots"].dump();
     EXPECT_TRUE(j["plots"]["files"].empty());
-    const auto html = slurp(out / "report.html");
+    const auto html = readFile(out / "report.html");
     EXPECT_EQ(count(html, "<svg"), 3u);
     EXPECT_TRUE(contains(html, "fallback to SVG: VTK rendering unavailable")) << "the page states why";
     expectSelfContained(html);
@@ -231,7 +222,7 @@ TEST(DeviationReportPlugin, ReportsThroughTheRegistry) {
     EXPECT_NEAR(devs[0].exit_mm, 1.0, 1e-12);
     EXPECT_NEAR(devs[0].depth_mm, 1.0, 1e-12);
     EXPECT_NEAR(devs[0].angle_deg, std::atan2(0.5, 11.0) * 180 / 3.14159265358979, 1e-9);
-    const auto j = nlohmann::json::parse(slurp(out / "report.json"));
+    const auto j = nlohmann::json::parse(readFile(out / "report.json"));
     EXPECT_EQ(j["parameters"]["from"], "plugin");
     EXPECT_EQ(j["plots"]["renderer"], "svg");
 

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "../../unit/test_files.hpp"
 #include "trident/report_render/report_render.hpp"
 #include "trident/virtual_display/virtual_display.hpp"
 
@@ -23,12 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
+using trident::test::readFile;
 
 struct Rgb {
     int r, g, b;
@@ -184,16 +180,16 @@ TEST_F(VtkFigures, ReportEmbedsTheFigures) {
     const auto out = fs::temp_directory_path() / ("trident_rr_vtk_" + std::to_string(::getpid()));
     fs::remove_all(out);
     dv::writeReport(trials(), out, {}, {}, plots);
-    const auto html = slurp(out / "report.html");
+    const auto html = readFile(out / "report.html");
     for (const auto& f : plots.figures) {
         ASSERT_TRUE(fs::exists(out / f.file)) << f.file;
-        EXPECT_EQ(slurp(out / f.file), f.png);
+        EXPECT_EQ(readFile(out / f.file), f.png);
         EXPECT_NE(html.find("src=\"data:image/png;base64," + dv::base64(f.png) + "\""), std::string::npos) << f.file;
     }
     EXPECT_EQ(html.find("<svg"), std::string::npos);
     EXPECT_EQ(html.find("http"), std::string::npos);
     EXPECT_NE(html.find("Plots: VTK, rendered off-screen to PNG (renderer &quot;vtk&quot;"), std::string::npos);
-    const auto j = nlohmann::json::parse(slurp(out / "report.json"));
+    const auto j = nlohmann::json::parse(readFile(out / "report.json"));
     EXPECT_EQ(j["plots"]["renderer"], "vtk");
     EXPECT_EQ(j["plots"]["files"].size(), 3u);
     fs::remove_all(out);

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "../test_files.hpp"
 #include "trident/deviation/plot_axes.hpp"
 #include "trident/deviation/report.hpp"
 #include "trident/sdk/errors.hpp"
@@ -17,12 +18,7 @@ using Eigen::Vector3d;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
+using trident::test::readFile;
 
 fs::path freshDir(const std::string& name) {
     const auto d = fs::temp_directory_path() / ("trident_deviation_" + name + "_" + std::to_string(::getpid()));
@@ -84,7 +80,7 @@ TEST(Report, WritesJsonCsvAndHtmlThatParse) {
     ASSERT_TRUE(fs::exists(dir / "nested" / "report.csv"));
     ASSERT_TRUE(fs::exists(dir / "nested" / "report.html"));
 
-    const auto j = nlohmann::json::parse(slurp(dir / "nested" / "report.json"));
+    const auto j = nlohmann::json::parse(readFile(dir / "nested" / "report.json"));
     ASSERT_EQ(j.at("trials").size(), 3u);
     EXPECT_NEAR(j["trials"][0]["entry_mm"].get<double>(), 0.5, 1e-12);
     EXPECT_NEAR(j["trials"][0]["exit_mm"].get<double>(), 0.5, 1e-12);
@@ -100,7 +96,7 @@ TEST(Report, WritesJsonCsvAndHtmlThatParse) {
     EXPECT_NEAR(j["reference"][0]["entry_mean"].get<double>(), 0.553, 1e-12);
     EXPECT_TRUE(j["reference"][1]["entry_std"].is_null());  // not published
 
-    std::istringstream csv(slurp(dir / "nested" / "report.csv"));
+    std::istringstream csv(readFile(dir / "nested" / "report.csv"));
     std::vector<std::vector<std::string>> rows;
     for (std::string line; std::getline(csv, line);) rows.push_back(splitCsvLine(line));
     ASSERT_EQ(rows.size(), 1u + 3u + 5u);  // header, trials, mean / std / population_std / max / n
@@ -138,7 +134,7 @@ TEST(Report, HtmlReportIsComposable) {
         h.addTable("Table 2 speed", {"stage", "ms"}, {{"detect", "1.5"}});
         h.addParagraph("x < y");
     });
-    const auto html = slurp(dir / "report.html");
+    const auto html = readFile(dir / "report.html");
     EXPECT_NE(html.find("<h2>Error budget</h2>"), std::string::npos);
     EXPECT_NE(html.find("<td>detect</td><td>1.5</td>"), std::string::npos);
     EXPECT_NE(html.find("<p>x &lt; y</p>"), std::string::npos);
@@ -195,13 +191,13 @@ TEST(Report, PlotsAreStatedAndPngFiguresReplaceTheSvg) {
     plots.figures = {{"one.png", "first", "PNG1"}, {"two.png", "second", "PNG2"}};
     const auto dir = freshDir("png");
     dv::writeReport(trials(), dir, {}, {}, plots);
-    EXPECT_EQ(slurp(dir / "one.png"), "PNG1");
-    EXPECT_EQ(slurp(dir / "two.png"), "PNG2");
-    const auto html = slurp(dir / "report.html");
+    EXPECT_EQ(readFile(dir / "one.png"), "PNG1");
+    EXPECT_EQ(readFile(dir / "two.png"), "PNG2");
+    const auto html = readFile(dir / "report.html");
     EXPECT_EQ(html.find("<svg"), std::string::npos);
     EXPECT_NE(html.find("renderer &quot;vtk&quot;; test renderer"), std::string::npos);
     EXPECT_NE(html.find("base64," + dv::base64("PNG2")), std::string::npos);
-    const auto j = nlohmann::json::parse(slurp(dir / "report.json"));
+    const auto j = nlohmann::json::parse(readFile(dir / "report.json"));
     EXPECT_EQ(j["plots"]["files"], nlohmann::json::array({"one.png", "two.png"}));
     plots.figures = {{"../escape.png", "bad", "X"}};
     EXPECT_THROW(dv::writeReport(trials(), dir, {}, {}, plots), trident::Error);

@@ -1,7 +1,6 @@
 // Choosing the plot renderer without an X server: svg on request, the SVG fallback (and why) when VTK
 // cannot render, an error when vtk is insisted on.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -9,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "../test_files.hpp"
 #include "trident/report_render/report_render.hpp"
 
 namespace dv = trident::deviation;
@@ -17,22 +17,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path dir() {
-    static const fs::path d = [] {
-        auto p = fs::temp_directory_path() / ("trident_rr_unit_" + std::to_string(::getpid()));
-        fs::remove_all(p);
-        fs::create_directories(p);
-        return p;
-    }();
-    return d;
+// This process's folder, removed at exit.
+const fs::path& dir() {
+    static const trident::test::TempDir d;
+    return d.path();
 }
 
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
+using trident::test::readFile;
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
@@ -85,12 +76,12 @@ TEST_F(NoDisplay, FallsBackToSvgWithoutXvfbAndSaysWhy) {
 
     const auto out = dir() / "fallback";
     dv::writeReport(trials(), out, {}, {}, plots);
-    const auto html = slurp(out / "report.html");
+    const auto html = readFile(out / "report.html");
     EXPECT_TRUE(contains(html, "Plots: built-in SVG (renderer &quot;svg&quot;; fallback to SVG")) << "stated";
     std::size_t svgs = 0;
     for (auto p = html.find("<svg"); p != std::string::npos; p = html.find("<svg", p + 1)) ++svgs;
     EXPECT_EQ(svgs, 3u);
-    const auto j = nlohmann::json::parse(slurp(out / "report.json"));
+    const auto j = nlohmann::json::parse(readFile(out / "report.json"));
     EXPECT_EQ(j["plots"]["renderer"], "svg");
     EXPECT_EQ(j["plots"]["reason"], plots.reason);
     EXPECT_FALSE(fs::exists(out / rr::kBarsFigure.file));
