@@ -160,20 +160,14 @@ void axesPanel(Svg& svg, double x0, double y0, double w, double h, const View& v
 }  // namespace
 
 std::string deviationBarChartSvg(const std::vector<TrialRecord>& trials) {
-    std::vector<std::string> labels;
-    std::vector<double> en, ex, an;
-    for (const auto& t : trials) {
-        labels.push_back(t.label);
-        en.push_back(t.deviation.entry_mm);
-        ex.push_back(t.deviation.exit_mm);
-        an.push_back(t.deviation.angle_deg);
-    }
+    const auto series = deviationSeries(trials);
+    const auto& labels = series.labels;
     const auto paper = referenceRows().front();
     const double pw = 300, ph = 230;
     Svg svg(3 * pw, ph);
-    barPanel(svg, 0, 0, pw, ph, "Entry deviation", "mm", labels, en, paper.entry_mean, "#4c78a8");
-    barPanel(svg, pw, 0, pw, ph, "Exit deviation", "mm", labels, ex, paper.exit_mean, "#f58518");
-    barPanel(svg, 2 * pw, 0, pw, ph, "Angle deviation", "deg", labels, an, paper.angle_mean, "#54a24b");
+    barPanel(svg, 0, 0, pw, ph, "Entry deviation", "mm", labels, series.entry_mm, paper.entry_mean, "#4c78a8");
+    barPanel(svg, pw, 0, pw, ph, "Exit deviation", "mm", labels, series.exit_mm, paper.exit_mean, "#f58518");
+    barPanel(svg, 2 * pw, 0, pw, ph, "Angle deviation", "deg", labels, series.angle_deg, paper.angle_mean, "#54a24b");
     return svg.str();
 }
 
@@ -260,6 +254,17 @@ std::string axisLabel(double v, int decimals) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
     return buf;
+}
+
+DeviationSeries deviationSeries(const std::vector<TrialRecord>& trials) {
+    DeviationSeries s;
+    for (const auto& t : trials) {
+        s.labels.push_back(t.label);
+        s.entry_mm.push_back(t.deviation.entry_mm);
+        s.exit_mm.push_back(t.deviation.exit_mm);
+        s.angle_deg.push_back(t.deviation.angle_deg);
+    }
+    return s;
 }
 
 std::vector<std::string> siteLabels(const std::vector<TrialRecord>& trials) {

@@ -241,20 +241,15 @@ std::string renderBars(const std::vector<TrialRecord>& trials, void* display) {
     vtkNew<vtkContextView> view;
     view->SetRenderWindow(win);
     view->GetRenderer()->SetBackground(1, 1, 1);
-    std::vector<std::string> labels;
-    std::vector<double> en, ex, an;
-    for (const auto& t : trials) {
-        labels.push_back(t.label);
-        en.push_back(t.deviation.entry_mm);
-        ex.push_back(t.deviation.exit_mm);
-        an.push_back(t.deviation.angle_deg);
-    }
+    const auto s = deviation::deviationSeries(trials);
     const auto paper = deviation::referenceRows().front();
     const float w = static_cast<float>(kBarsFigure.width) / 3.0f, h = static_cast<float>(kBarsFigure.height);
-    barPanel(view->GetScene(), vtkRectf(0, 0, w, h), "Entry deviation", "mm", labels, en, paper.entry_mean, kEntryBar, 3);
-    barPanel(view->GetScene(), vtkRectf(w, 0, w, h), "Exit deviation", "mm", labels, ex, paper.exit_mean, kExitBar, 3);
-    barPanel(view->GetScene(), vtkRectf(2 * w, 0, w, h), "Angle deviation", "degrees", labels, an, paper.angle_mean,
-             kAngleBar, 2);
+    barPanel(view->GetScene(), vtkRectf(0, 0, w, h), "Entry deviation", "mm", s.labels, s.entry_mm, paper.entry_mean,
+             kEntryBar, 3);
+    barPanel(view->GetScene(), vtkRectf(w, 0, w, h), "Exit deviation", "mm", s.labels, s.exit_mm, paper.exit_mean,
+             kExitBar, 3);
+    barPanel(view->GetScene(), vtkRectf(2 * w, 0, w, h), "Angle deviation", "degrees", s.labels, s.angle_deg,
+             paper.angle_mean, kAngleBar, 2);
     return capture(win, log, "VTK bar charts");
 }
 
