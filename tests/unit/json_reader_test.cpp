@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "config_error.hpp"
 #include "test_files.hpp"
 #include "trident/config/json_reader.hpp"
 #include "trident/config/tool_file.hpp"
@@ -8,14 +9,7 @@ using trident::ConfigError;
 using namespace trident::config;
 
 namespace {
-std::string errorOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const ConfigError& e) {
-        return e.what();
-    }
-    return "<no error>";
-}
+using trident::test::errorOf;
 }  // namespace
 
 TEST(JsonReader, SyntaxErrorNamesFileLineAndColumn) {

@@ -4,6 +4,7 @@
 
 #include <fstream>
 
+#include "../config_error.hpp"
 #include "trident/deviation/input.hpp"
 #include "trident/sdk/errors.hpp"
 
@@ -30,16 +31,7 @@ fs::path write(const std::string& name, const std::string& text) {
 }
 
 // The error of `f`, which must throw ConfigError.
-template <class F>
-std::string errorOf(F f) {
-    try {
-        f();
-    } catch (const trident::ConfigError& e) {
-        return e.what();
-    }
-    ADD_FAILURE() << "no ConfigError";
-    return {};
-}
+using trident::test::errorOf;
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 

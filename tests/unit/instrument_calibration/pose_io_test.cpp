@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <string>
 
+#include "../config_error.hpp"
 #include "../test_files.hpp"
 #include "trident/instrument_calibration/pose_io.hpp"
 #include "trident/sdk/errors.hpp"
@@ -19,16 +20,7 @@ const char* kPose =
     "0 0 0 1\n";
 
 // The message of the ConfigError `f` throws (fails the test when it throws nothing).
-template <class F>
-std::string errorOf(F&& f) {
-    try {
-        f();
-    } catch (const trident::ConfigError& e) {
-        return e.what();
-    }
-    ADD_FAILURE() << "expected a ConfigError";
-    return {};
-}
+using trident::test::errorOf;
 
 ::testing::AssertionResult contains(const std::string& text, const std::string& part) {
     if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();

@@ -1,6 +1,7 @@
 // Truth and fiducial layout files: round trips and refusals that name the field.
 #include <gtest/gtest.h>
 
+#include "../config_error.hpp"
 #include "../test_files.hpp"
 #include "trident/phantom/phantom.hpp"
 #include "trident/sdk/errors.hpp"
@@ -9,14 +10,7 @@ namespace {
 
 using namespace trident::phantom;
 
-std::string errorOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const trident::ConfigError& e) {
-        return e.what();
-    }
-    return "";
-}
+using trident::test::errorOf;
 
 TEST(PhantomTruth, JsonRoundTripKeepsEveryField) {
     const auto p = generateJawPhantom({.seed = 3, .voxel_mm = 1.0, .noise_hu = 20});
@@ -85,7 +79,7 @@ TEST(FiducialLayout, BadLayoutsAreRefusedNamingTheField) {
         return errorOf([&] { loadFiducialLayout(f); });
     };
     const std::string four = R"([[0,0,0],[10,0,0],[0,10,0],[0,0,10]])";
-    EXPECT_EQ(err(R"({"name": "t", "bead_diameter_mm": 1.5, "beads_mm": )" + four + "}"), "");
+    EXPECT_EQ(err(R"({"name": "t", "bead_diameter_mm": 1.5, "beads_mm": )" + four + "}"), "<no error>");
     EXPECT_NE(err(R"({"name": "t", "bead_diameter_mm": 1.5, "beads_mm": [[0,0,0],[10,0,0],[0,10,0]]})").find("beads_mm"),
               std::string::npos);
     EXPECT_NE(err(R"({"name": "t", "bead_diameter_mm": 1.5, "beads_mm": [[0,0,0],[10,0,0],[0,10,0],[10,10,0]]})")

@@ -3,6 +3,7 @@
 
 #include <set>
 
+#include "../config_error.hpp"
 #include "../test_files.hpp"
 #include "trident/planning/implant_library.hpp"
 #include "trident/sdk/errors.hpp"
@@ -11,14 +12,7 @@ namespace pl = trident::planning;
 
 namespace {
 
-std::string errorOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const trident::ConfigError& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
+using trident::test::errorOf;
 
 }  // namespace
 

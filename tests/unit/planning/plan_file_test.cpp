@@ -1,6 +1,7 @@
 // Plan and anatomy files: round trips and errors that name the field.
 #include <gtest/gtest.h>
 
+#include "../config_error.hpp"
 #include "../test_files.hpp"
 #include "block_volume.hpp"
 #include "trident/planning/plan.hpp"
@@ -11,14 +12,7 @@ namespace pl = trident::planning;
 
 namespace {
 
-std::string errorOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const trident::ConfigError& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
+using trident::test::errorOf;
 
 trident::ImplantPlan samplePlan() {
     trident::ImplantPlan p;

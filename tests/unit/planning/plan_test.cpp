@@ -6,6 +6,7 @@
 #include <map>
 #include <numbers>
 
+#include "../config_error.hpp"
 #include "block_volume.hpp"
 #include "trident/planning/plan.hpp"
 #include "trident/sdk/errors.hpp"
@@ -42,14 +43,7 @@ trident::ImplantPlan vertical(const trident::Volume& v, double diameter, double 
     return pl::makePlan(v, implant(diameter, length), {x, y, z_entry}, {x, y, z_entry - 1});
 }
 
-std::string errorOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const trident::ConfigError& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
+using trident::test::errorOf;
 
 }  // namespace
 
