@@ -51,7 +51,50 @@ TEST(TrackingMonitor, RateCountsUsablePosesInTheWindow) {
                                 i % 4 == 3 ? ToolStatus::MISSING : ToolStatus::OK, CameraStatus::OK));
     }
     EXPECT_NEAR(monitor.tools(t0 + std::chrono::milliseconds(1990)).at("probe").usable_rate_hz, 75.0, 1.0);
-    EXPECT_NEAR(monitor.frameRateHz(), 100.0, 1.0);
+    EXPECT_NEAR(monitor.frameRateHz(t0 + std::chrono::milliseconds(1990)), 100.0, 1.0);
+}
+
+TEST(TrackingMonitor, RatesFallToZeroWhenFramesStop) {
+    EventBus bus;
+    TrackingMonitor monitor(bus, 1.0);
+    const auto t0 = SteadyClock::now();
+    for (int i = 0; i < 100; ++i) {
+        monitor.observe(frameAt(t0 + std::chrono::milliseconds(10 * i), static_cast<std::uint64_t>(i), ToolStatus::OK,
+                                CameraStatus::OK));
+    }
+    // Half a window after the last frame, half the frames are still in it; a window later, none.
+    const auto half = t0 + std::chrono::milliseconds(1490);
+    EXPECT_NEAR(monitor.frameRateHz(half), 50.0, 1.0);
+    EXPECT_NEAR(monitor.tools(half).at("probe").usable_rate_hz, 50.0, 1.0);
+    const auto later = t0 + std::chrono::milliseconds(2500);
+    EXPECT_EQ(monitor.frameRateHz(later), 0.0);
+    EXPECT_EQ(monitor.tools(later).at("probe").usable_rate_hz, 0.0);
+}
+
+TEST(TrackingMonitor, PublishesStaleOnceAndTheNextPoseAgain) {
+    EventBus bus;
+    std::vector<Event> events;
+    bus.subscribe([&](const Event& e) {
+        if (e.type == "tool_status") events.push_back(e);
+    });
+    TrackingMonitor monitor(bus, 1.0, 0.1);
+    const auto t0 = SteadyClock::now();
+    monitor.observe(frameAt(t0, 0, ToolStatus::OK, CameraStatus::OK));
+    monitor.publishStale(t0 + std::chrono::milliseconds(50));
+    ASSERT_EQ(events.size(), 1u);  // the first OK
+    monitor.publishStale(t0 + std::chrono::milliseconds(150));
+    monitor.publishStale(t0 + std::chrono::milliseconds(250));
+    ASSERT_EQ(events.size(), 2u);
+    EXPECT_EQ(events[1].severity, Severity::Warning);
+    EXPECT_EQ(events[1].message, "tool probe: STALE (no usable pose for 150 ms)");
+    monitor.observe(frameAt(t0 + std::chrono::milliseconds(300), 1, ToolStatus::OK, CameraStatus::OK));
+    ASSERT_EQ(events.size(), 3u);
+    EXPECT_EQ(events[2].message, "tool probe: OK");
+    // A tool that is not usable is not STALE: MISSING stays MISSING however old.
+    monitor.observe(frameAt(t0 + std::chrono::milliseconds(310), 2, ToolStatus::MISSING, CameraStatus::OK));
+    monitor.publishStale(t0 + std::chrono::milliseconds(900));
+    ASSERT_EQ(events.size(), 4u);
+    EXPECT_EQ(events[3].message, "tool probe: MISSING");
 }
 
 TEST(TrackingMonitor, AnOldPoseIsStaleNeverLive) {

@@ -82,11 +82,12 @@ std::string guidanceText(const navigation::NavigationFrame& f) {
 }
 
 nlohmann::json statusJson(double t, const kernel::TrackingMonitor& monitor, const std::string& tracker_error) {
-    nlohmann::json j{{"t_s", t}, {"frames", monitor.frames()}, {"frame_rate_hz", monitor.frameRateHz()}};
+    const auto now = SteadyClock::now();
+    nlohmann::json j{{"t_s", t}, {"frames", monitor.frames()}, {"frame_rate_hz", monitor.frameRateHz(now)}};
     j["cameras"] = nlohmann::json::object();
     for (const auto& [name, status] : monitor.cameras()) j["cameras"][name] = std::string(toString(status));
     j["tools"] = nlohmann::json::array();
-    for (const auto& [name, s] : monitor.tools(SteadyClock::now())) {
+    for (const auto& [name, s] : monitor.tools(now)) {
         nlohmann::json tj{{"name", name}, {"status", std::string(toString(s.status))}, {"rate_hz", s.usable_rate_hz}};
         if (s.pose) {
             const Eigen::Vector3d p = s.pose->translation();
@@ -108,14 +109,15 @@ std::filesystem::path guiBinary() {
 }
 
 void printStatus(double t, const kernel::TrackingMonitor& monitor, const std::string& tracker_error) {
+    const auto now = SteadyClock::now();
     std::ostringstream line;
-    line << std::fixed << std::setprecision(1) << "t=" << t << "s  " << monitor.frameRateHz() << " Hz";
+    line << std::fixed << std::setprecision(1) << "t=" << t << "s  " << monitor.frameRateHz(now) << " Hz";
     if (!tracker_error.empty()) line << "  tracker unavailable: " << tracker_error;
     if (!monitor.cameras().empty()) {
         line << "  cameras:";
         for (const auto& [name, status] : monitor.cameras()) line << " " << name << "=" << toString(status);
     }
-    for (const auto& [name, s] : monitor.tools(SteadyClock::now())) {
+    for (const auto& [name, s] : monitor.tools(now)) {
         line << "  | " << name << " " << toString(s.status) << " " << std::setprecision(1) << s.usable_rate_hz
              << " Hz";
         if (s.pose) line << " at " << vec3(s.pose->translation()) << " mm";
@@ -277,6 +279,7 @@ Runner addRunCommand(CLI::App& app) {
             } else {
                 std::this_thread::sleep_for(std::chrono::milliseconds(50));
             }
+            monitor.publishStale(SteadyClock::now());
             if (SteadyClock::now() >= next_print) {
                 next_print += std::chrono::seconds(1);
                 const auto guidance = currentGuidance();

@@ -1,5 +1,9 @@
 #include "trident/kernel/tracking_monitor.hpp"
 
+#include <algorithm>
+#include <iomanip>
+#include <sstream>
+
 namespace trident::kernel {
 
 void TrackingMonitor::observe(const TrackingFrame& frame) {
@@ -21,7 +25,9 @@ void TrackingMonitor::observe(const TrackingFrame& frame) {
         auto& summary = tools_[tool.name];
         const bool known = usable_times_.count(tool.name) > 0;
         auto& times = usable_times_[tool.name];
-        if (!known || summary.status != tool.status) {
+        // A tool announced STALE announces its status again with its next frame.
+        const bool was_stale = stale_published_.erase(tool.name) > 0;
+        if (!known || was_stale || summary.status != tool.status) {
             const Severity sev = isUsable(tool.status) && tool.status != ToolStatus::DEGRADED ? Severity::Info
                                                                                               : Severity::Warning;
             bus_.publish({"tool_status", tool.name, sev,
@@ -55,16 +61,38 @@ void TrackingMonitor::prune(SteadyClock::time_point now) {
     }
 }
 
-double TrackingMonitor::frameRateHz() const { return static_cast<double>(frame_times_.size()) / window_s_; }
+double TrackingMonitor::rateHz(const std::deque<SteadyClock::time_point>& times, SteadyClock::time_point now) const {
+    const auto window = std::chrono::duration<double>(window_s_);
+    const auto first = std::find_if(times.begin(), times.end(), [&](SteadyClock::time_point t) { return now - t < window; });
+    const auto in_window = std::count_if(first, times.end(), [&](SteadyClock::time_point t) { return t <= now; });
+    return static_cast<double>(in_window) / window_s_;
+}
+
+double TrackingMonitor::frameRateHz(SteadyClock::time_point now) const { return rateHz(frame_times_, now); }
+
+bool TrackingMonitor::isStale(const std::string& tool, SteadyClock::time_point now) const {
+    const auto last = last_usable_.find(tool);
+    return last != last_usable_.end() && std::chrono::duration<double>(now - last->second).count() > stale_after_s_;
+}
+
+void TrackingMonitor::publishStale(SteadyClock::time_point now) {
+    for (const auto& [name, summary] : tools_) {
+        if (!isUsable(summary.status) || !isStale(name, now) || stale_published_.count(name) > 0) continue;
+        const double age_ms = std::chrono::duration<double, std::milli>(now - last_usable_.at(name)).count();
+        std::ostringstream message;
+        message << "tool " << name << ": " << toString(ToolStatus::STALE) << " (no usable pose for " << std::fixed
+                << std::setprecision(0) << age_ms << " ms)";
+        bus_.publish({"tool_status", name, Severity::Warning, message.str(), Timestamp{now, 0}});
+        stale_published_.insert(name);
+    }
+}
 
 std::map<std::string, ToolSummary> TrackingMonitor::tools(SteadyClock::time_point now) const {
     auto out = tools_;
     for (auto& [name, summary] : out) {
         auto it = usable_times_.find(name);
-        summary.usable_rate_hz = it == usable_times_.end() ? 0.0 : static_cast<double>(it->second.size()) / window_s_;
-        const auto last = last_usable_.find(name);
-        if (isUsable(summary.status) && last != last_usable_.end() &&
-            std::chrono::duration<double>(now - last->second).count() > stale_after_s_) {
+        summary.usable_rate_hz = it == usable_times_.end() ? 0.0 : rateHz(it->second, now);
+        if (isUsable(summary.status) && isStale(name, now)) {
             summary.status = ToolStatus::STALE;
             summary.pose.reset();
         }

@@ -124,7 +124,11 @@ void TrackingService::run(std::shared_ptr<TrackerDevice> tracker) {
             failure = std::string("tracker disconnected: ") + e.what();
             break;
         }
-        if (!frame) continue;
+        if (!frame) {
+            std::lock_guard lock(mutex_);
+            monitor_->publishStale(SteadyClock::now());
+            continue;
+        }
         const auto processed = SteadyClock::now();
         std::lock_guard lock(mutex_);
         monitor_->observe(*frame);
@@ -176,7 +180,7 @@ TrackingSnapshot TrackingService::snapshot(SteadyClock::time_point at) const {
     s.nominal_rate_hz = nominal_rate_hz_;
     if (!monitor_) return s;
     s.frames = monitor_->frames();
-    s.frame_rate_hz = s.running ? monitor_->frameRateHz() : 0.0;
+    s.frame_rate_hz = s.running ? monitor_->frameRateHz(at) : 0.0;
     s.cameras = monitor_->cameras();
     if (last_frame_) {
         s.last_frame_age_ms = msBetween(last_frame_->timestamp.time, at);
