@@ -63,8 +63,8 @@ void TrackingMonitor::prune(SteadyClock::time_point now) {
 
 double TrackingMonitor::rateHz(const std::deque<SteadyClock::time_point>& times, SteadyClock::time_point now) const {
     const auto window = std::chrono::duration<double>(window_s_);
-    const auto first = std::find_if(times.begin(), times.end(), [&](SteadyClock::time_point t) { return now - t < window; });
-    const auto in_window = std::count_if(first, times.end(), [&](SteadyClock::time_point t) { return t <= now; });
+    const auto in_window =
+        std::count_if(times.begin(), times.end(), [&](SteadyClock::time_point t) { return t <= now && now - t < window; });
     return static_cast<double>(in_window) / window_s_;
 }
 
