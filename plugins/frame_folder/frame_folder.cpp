@@ -24,6 +24,7 @@ public:
         loop_ = root.optionalBool("loop", false);
         try {
             indices_ = trident::frame_io::listFrameIndices(folder_);
+            timing_ = trident::frame_io::loadTiming(folder_);
         } catch (const trident::ConfigError& e) {
             root.fail("folder", e.what());
         }
@@ -48,9 +49,14 @@ public:
         if (rate_hz_ > 0 && !trident::waitUntilDue(trident::dueTime(start_, played_, rate_hz_), timeout)) {
             return std::nullopt;
         }
-        auto set = trident::frame_io::readTriplet(folder_, indices_[next_++], cameras_);
+        auto set = trident::frame_io::readTriplet(folder_, indices_[next_++], cameras_, {}, timing_ ? &*timing_ : nullptr);
+        // Played now; with timing.csv each camera keeps its recorded offset from the triplet's first.
         const auto now = trident::SteadyClock::now();
-        for (auto& [name, f] : set.cameras) f.timestamp.time = now;
+        std::optional<trident::SteadyClock::time_point> first;
+        for (const auto& [name, f] : set.cameras) {
+            if (f.image && (!first || f.timestamp.time < *first)) first = f.timestamp.time;
+        }
+        for (auto& [name, f] : set.cameras) f.timestamp.time = first && f.image ? now + (f.timestamp.time - *first) : now;
         ++played_;
         return set;
     }
@@ -59,6 +65,7 @@ private:
     std::filesystem::path folder_;
     std::vector<std::string> cameras_;
     std::vector<std::uint64_t> indices_;
+    std::optional<trident::frame_io::FrameTiming> timing_;
     double rate_hz_ = 0.0;
     bool loop_ = false;
     std::size_t next_ = 0;

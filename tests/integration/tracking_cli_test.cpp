@@ -81,6 +81,40 @@ TEST(TrackCli, MissingFramesAndBadCalibrationsAreReported) {
     EXPECT_EQ(r.code, 2);
 }
 
+TEST(TrackCli, DesyncRecordedOnDiskIsDesyncOnReplay) {
+    trident::test::TempDir dir;
+    const auto d = dir.path().string();
+    const auto scene = dir.write("scene.json", R"({"faults": {"timestamp_offset_ms": {"left": 5.0}}})");
+    ASSERT_EQ(run("simulate frames --out " + d + "/f --frames 3 --scene " + scene.string()).code, 0);
+    const std::string args = "track --json --calibration " + d + "/f/calibration.json --frames " + d + "/f --tool " +
+                             d + "/f/tools/handpiece.json --tool " + d + "/f/tools/reference.json";
+    auto r = runStdout(args);
+    ASSERT_EQ(r.code, 0) << r.out;
+    for (const auto& line : jsonLines(r.out)) {
+        EXPECT_EQ(line.at("cameras"), json({{"left", "desync"}, {"middle", "ok"}, {"right", "ok"}}));
+        for (const auto& tool : line.at("tools")) EXPECT_EQ(tool.at("status"), "DEGRADED") << tool.at("name");
+    }
+
+    // Played by the frame_folder source in the shell, each camera keeps its recorded offset.
+    const json site = {{"site", "replay with timing"},
+                       {"tracker", {{"plugin", "trinocular_nir_tracker"}, {"params", {{"calibration", d + "/f/calibration.json"}}}}},
+                       {"frame_source", {{"plugin", "frame_folder"}, {"params", {{"folder", d + "/f"}, {"rate_hz", 30}, {"loop", true}}}}},
+                       {"tools", {d + "/f/tools/handpiece.json", d + "/f/tools/reference.json"}},
+                       {"logging", {{"dir", d + "/logs"}}}};
+    const auto site_file = dir.write("site.json", site.dump(2));
+    const auto shell = runStdout("run " + site_file.string() + " --headless --json --duration 2.5");
+    ASSERT_EQ(shell.code, 0) << shell.out;
+    const auto status = jsonLines(shell.out);
+    ASSERT_FALSE(status.empty()) << shell.out;
+    EXPECT_EQ(status.back().at("cameras"), json({{"left", "DESYNC"}, {"middle", "OK"}, {"right", "OK"}})) << shell.out;
+
+    // Without timing.csv the folder holds no evidence of the skew: every camera is taken as in sync.
+    std::filesystem::remove(dir.path() / "f" / "timing.csv");
+    r = runStdout(args);
+    ASSERT_EQ(r.code, 0) << r.out;
+    for (const auto& line : jsonLines(r.out)) EXPECT_EQ(line.at("cameras").at("left"), "ok");
+}
+
 TEST(BenchCli, TrackingReportsRatiosAgainstItsBaselines) {
     const auto r = runStdout("bench tracking --json --repeat 20");
     ASSERT_EQ(r.code, 0) << r.out;

@@ -106,8 +106,9 @@ int benchTracking(const std::string& dir, const std::string& cal, const std::vec
         for (const auto& t : tool_files) tools.push_back(config::loadToolFile(t));
         std::vector<std::string> names;
         for (const auto& c : rig.cameras) names.push_back(c.name());
+        const auto timing = frame_io::loadTiming(dir);
         for (const auto i : frame_io::listFrameIndices(dir)) {
-            frames.push_back(frame_io::readTriplet(dir, i, names));
+            frames.push_back(frame_io::readTriplet(dir, i, names, {}, timing ? &*timing : nullptr));
             if (frames.size() == 64) break;
         }
         if (frames.empty()) throw ConfigError(dir, "no frame triplets");

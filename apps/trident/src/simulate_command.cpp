@@ -1,5 +1,5 @@
 // trident simulate frames --out DIR [--scene F] [--frames N] [--seed S]
-//   writes frame triplets (BRIEF section 4 layout), calibration.json, tools/*.json and truth.jsonl
+//   writes frame triplets (BRIEF section 4 layout) with timing.csv, calibration.json, tools/*.json and truth.jsonl
 #include <fstream>
 #include <iostream>
 
@@ -55,7 +55,7 @@ Runner addSimulateCommand(CLI::App& app) {
                 std::cerr << "\rrendered " << (i + 1) << "/" << opt->frames << std::flush;
         }
         std::cerr << "\n";
-        std::cout << "wrote " << opt->frames << " triplets, calibration.json, tools/ and truth.jsonl to " << out.string()
+        std::cout << "wrote " << opt->frames << " triplets, timing.csv, calibration.json, tools/ and truth.jsonl to " << out.string()
                   << "\n";
         return kOk;
     };

@@ -39,8 +39,9 @@ Runner addTrackCommand(CLI::App& app) {
         }
         const auto indices = frame_io::listFrameIndices(opt->frames);
         if (indices.empty()) throw ConfigError(opt->frames, "no NNNNNN_<camera>.png frames in this folder");
+        const auto timing = frame_io::loadTiming(opt->frames);
         for (const auto index : indices) {
-            const auto frames = frame_io::readTriplet(opt->frames, index, names, sizes);
+            const auto frames = frame_io::readTriplet(opt->frames, index, names, sizes, timing ? &*timing : nullptr);
             auto result = pipeline.process(frames);
             result.frame.timestamp.frame_index = index;
             if (opt->json) {

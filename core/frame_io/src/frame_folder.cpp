@@ -2,9 +2,11 @@
 
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 
+#include "trident/config/text_fields.hpp"
 #include "trident/sdk/errors.hpp"
 
 namespace trident::frame_io {
@@ -67,8 +69,64 @@ std::vector<std::uint64_t> listFrameIndices(const fs::path& dir) {
     return {indices.begin(), indices.end()};
 }
 
+namespace {
+constexpr const char* kTimingHeader = "frame,camera,trigger_index,timestamp_us";
+
+std::optional<std::uint64_t> wholeNumber(std::string_view token) {
+    if (token.empty() || token.find_first_not_of("0123456789") != std::string_view::npos || token.size() > 19) {
+        return std::nullopt;
+    }
+    return std::stoull(std::string(token));
+}
+
+std::optional<std::int64_t> signedNumber(std::string_view token) {
+    const bool negative = !token.empty() && token.front() == '-';
+    const auto magnitude = wholeNumber(negative ? token.substr(1) : token);
+    if (!magnitude) return std::nullopt;
+    const auto value = static_cast<std::int64_t>(*magnitude);
+    return negative ? -value : value;
+}
+}  // namespace
+
+std::optional<FrameTiming> loadTiming(const fs::path& dir) {
+    const fs::path file = dir / kTimingFile;
+    std::error_code ec;
+    if (!fs::exists(file, ec)) return std::nullopt;
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw ConfigError(file.string(), "cannot be read");
+    FrameTiming timing;
+    std::map<std::pair<std::uint64_t, std::string>, std::size_t> first_line;
+    std::string line;
+    for (std::size_t n = 1; std::getline(in, line); ++n) {
+        const std::string where = file.string() + ":" + std::to_string(n);
+        const auto text = config::trim(line);
+        if (text.empty() || (n == 1 && text == kTimingHeader)) continue;
+        const auto fields = config::splitComma(text);
+        if (fields.size() != 4) {
+            throw ConfigError(where, "expected 4 fields \"" + std::string(kTimingHeader) + "\", got " +
+                                         std::to_string(fields.size()));
+        }
+        const auto frame = wholeNumber(fields[0]);
+        const auto trigger = wholeNumber(fields[2]);
+        const auto time = signedNumber(fields[3]);
+        if (!frame) throw ConfigError(where, "frame: expected a whole number, got " + config::quoted(fields[0]));
+        if (fields[1].empty()) throw ConfigError(where, "camera: expected a camera name");
+        if (!trigger) throw ConfigError(where, "trigger_index: expected a whole number, got " + config::quoted(fields[2]));
+        if (!time) throw ConfigError(where, "timestamp_us: expected an integer, got " + config::quoted(fields[3]));
+        const std::pair<std::uint64_t, std::string> key{*frame, std::string(fields[1])};
+        if (const auto seen = first_line.find(key); seen != first_line.end()) {
+            throw ConfigError(where, "frame " + std::to_string(*frame) + ", camera " + key.second +
+                                         " is already on line " + std::to_string(seen->second) +
+                                         " (two recordings in one folder?)");
+        }
+        first_line[key] = n;
+        timing[key] = {*trigger, *time};
+    }
+    return timing;
+}
+
 FrameSet readTriplet(const fs::path& dir, std::uint64_t index, const std::vector<std::string>& cameras,
-                     const std::map<std::string, std::pair<int, int>>& expected_size) {
+                     const std::map<std::string, std::pair<int, int>>& expected_size, const FrameTiming* timing) {
     FrameSet set;
     set.trigger_index = index;
     for (const auto& cam : cameras) {
@@ -89,7 +147,16 @@ FrameSet readTriplet(const fs::path& dir, std::uint64_t index, const std::vector
                     f.error = file.string() + ": image is " + std::to_string(img.width) + "x" +
                               std::to_string(img.height) + ", the calibration expects " +
                               std::to_string(it->second.first) + "x" + std::to_string(it->second.second);
+                } else if (timing != nullptr && !timing->count({index, cam})) {
+                    f.status = CameraStatus::MISSING;
+                    f.error = file.filename().string() + ": no row in " + kTimingFile + ", its synchronisation is unknown";
                 } else {
+                    if (timing != nullptr) {
+                        const CameraTiming& t = timing->at({index, cam});
+                        f.trigger_index = t.trigger_index;
+                        f.timestamp.time = SteadyClock::time_point(
+                            std::chrono::duration_cast<SteadyClock::duration>(std::chrono::microseconds(t.timestamp_us)));
+                    }
                     f.status = CameraStatus::OK;
                     f.image = std::move(img);
                 }
@@ -105,9 +172,19 @@ FrameSet readTriplet(const fs::path& dir, std::uint64_t index, const std::vector
 
 void writeTriplet(const fs::path& dir, const FrameSet& frames) {
     fs::create_directories(dir);
+    const fs::path timing_file = dir / kTimingFile;
+    std::error_code ec;
+    const bool new_timing = !fs::exists(timing_file, ec);
+    std::ofstream timing(timing_file, std::ios::app | std::ios::binary);
+    if (!timing) throw Error(timing_file.string() + ": cannot be written");
+    if (new_timing) timing << kTimingHeader << "\n";
     for (const auto& [cam, f] : frames.cameras) {
-        if (f.image) writeImage(framePath(dir, frames.trigger_index, cam), *f.image);
+        if (!f.image) continue;
+        writeImage(framePath(dir, frames.trigger_index, cam), *f.image);
+        const auto us = std::chrono::duration_cast<std::chrono::microseconds>(f.timestamp.time.time_since_epoch());
+        timing << frames.trigger_index << "," << cam << "," << f.trigger_index << "," << us.count() << "\n";
     }
+    if (!timing.flush()) throw Error(timing_file.string() + ": cannot be written");
 }
 
 }  // namespace trident::frame_io

@@ -1,6 +1,7 @@
 #include "trident/tracking/pipeline.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <map>
 
 #include "trident/detection/opencv_baseline.hpp"
@@ -86,7 +87,9 @@ void TrinocularPipeline::checkCameras(const FrameSet& frames, PipelineFrame& out
         }
         if (std::abs(millis(f.timestamp, median)) > settings_.desync_tolerance_ms) {
             report.status = CameraStatus::DESYNC;
-            report.message = "timestamp " + std::to_string(millis(f.timestamp, median)) + " ms from the others";
+            char offset[32];
+            std::snprintf(offset, sizeof offset, "%+.2f", millis(f.timestamp, median));
+            report.message = std::string("timestamp ") + offset + " ms from the others";
             continue;
         }
         report.status = CameraStatus::OK;

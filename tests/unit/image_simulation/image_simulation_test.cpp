@@ -3,6 +3,7 @@
 
 #include <numeric>
 
+#include "../config_error.hpp"
 #include "../test_files.hpp"
 #include "trident/camera/calibration_file.hpp"
 #include "trident/camera/simulated_rig.hpp"
@@ -193,6 +194,60 @@ TEST(FrameFolder, BadFilesAreClearErrorsNotCrashes) {
     EXPECT_NE(wrong.cameras.at("left").error.find("image is 64x32, the calibration expects 2048x1088"),
               std::string::npos);
     EXPECT_THROW(frame_io::listFrameIndices(dir.path() / "absent"), ConfigError);
+}
+
+TEST(FrameFolder, TimingKeepsEachCamerasTriggerIndexAndTimestamp) {
+    test::TempDir dir;
+    const ImageSimulator sim(camera::makeSimulatedRig({}), {});
+    Faults f;
+    f.trigger_offset["right"] = 1;
+    f.timestamp_offset_ms["left"] = 5.0;
+    for (std::uint64_t i = 7; i < 9; ++i) frame_io::writeTriplet(dir.path(), sim.render({placed({0, 0, 900})}, i, f).frames);
+    const auto timing = frame_io::loadTiming(dir.path());
+    ASSERT_TRUE(timing.has_value());
+    EXPECT_EQ(timing->size(), 6u);
+    const auto written = sim.render({}, 8, f).frames;
+    const auto back = frame_io::readTriplet(dir.path(), 8, {"left", "middle", "right"}, {}, &*timing);
+    for (const auto& cam : {"left", "middle", "right"}) {
+        const auto& want = written.cameras.at(cam);
+        const auto& got = back.cameras.at(cam);
+        ASSERT_EQ(got.status, CameraStatus::OK) << cam;
+        EXPECT_EQ(got.trigger_index, want.trigger_index) << cam;
+        const std::chrono::duration<double, std::micro> off = got.timestamp.time - want.timestamp.time;
+        EXPECT_NEAR(off.count(), 0.0, 1.0) << cam;  // kept to the microsecond
+    }
+    EXPECT_EQ(back.cameras.at("right").trigger_index, 9u);
+    // Without the timing file, every camera has the folder's index and one time.
+    const auto plain = frame_io::readTriplet(dir.path(), 8, {"left", "right"});
+    EXPECT_EQ(plain.cameras.at("right").trigger_index, 8u);
+    EXPECT_EQ(plain.cameras.at("left").timestamp.time, plain.cameras.at("right").timestamp.time);
+}
+
+TEST(FrameFolder, AnImageWithoutATimingRowIsMissingAndBadRowsNameTheirLine) {
+    test::TempDir dir;
+    const ImageSimulator sim(camera::makeSimulatedRig({}), {});
+    frame_io::writeTriplet(dir.path(), sim.render({}, 3).frames);
+    dir.write("timing.csv", "frame,camera,trigger_index,timestamp_us\n3,left,3,1000\n3,middle,3,1000\n");
+    const auto timing = frame_io::loadTiming(dir.path());
+    const auto set = frame_io::readTriplet(dir.path(), 3, {"left", "middle", "right"}, {}, &*timing);
+    EXPECT_EQ(set.cameras.at("middle").status, CameraStatus::OK);
+    EXPECT_EQ(set.cameras.at("right").status, CameraStatus::MISSING);
+    EXPECT_EQ(set.cameras.at("right").error, "000003_right.png: no row in timing.csv, its synchronisation is unknown");
+
+    const auto file = (dir.path() / "timing.csv").string();
+    const std::vector<std::pair<std::string, std::string>> bad = {
+        {"3,left,3\n", file + ":1: expected 4 fields \"frame,camera,trigger_index,timestamp_us\", got 3"},
+        {"x,left,3,0\n", file + ":1: frame: expected a whole number, got 'x'"},
+        {"3,,3,0\n", file + ":1: camera: expected a camera name"},
+        {"3,left,-1,0\n", file + ":1: trigger_index: expected a whole number, got '-1'"},
+        {"3,left,3,1.5\n", file + ":1: timestamp_us: expected an integer, got '1.5'"},
+        {"3,left,3,0\n4,left,4,0\n3,left,3,9\n",
+         file + ":3: frame 3, camera left is already on line 1 (two recordings in one folder?)"},
+    };
+    for (const auto& [text, message] : bad) {
+        dir.write("timing.csv", text);
+        EXPECT_EQ(test::errorOf([&] { frame_io::loadTiming(dir.path()); }), message) << text;
+    }
 }
 
 TEST(Resources, ShippedToolsAndCalibrationAreTheSimulatorDefaults) {

@@ -126,7 +126,7 @@ TEST(Pipeline, DesynchronisedCameraIsExcluded) {
     late.timestamp_offset_ms["left"] = 15.0;
     out = p.process(fx.render(5, late).frames);
     EXPECT_EQ(out.cameras.at("left").status, CameraStatus::DESYNC);
-    EXPECT_NE(out.cameras.at("left").message.find("ms from the others"), std::string::npos);
+    EXPECT_EQ(out.cameras.at("left").message, "timestamp +15.00 ms from the others");
 }
 
 TEST(Pipeline, BadImagesGiveCameraStatusNeverAPose) {
