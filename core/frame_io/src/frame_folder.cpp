@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 
@@ -82,7 +83,7 @@ std::optional<std::uint64_t> wholeNumber(std::string_view token) {
 std::optional<std::int64_t> signedNumber(std::string_view token) {
     const bool negative = !token.empty() && token.front() == '-';
     const auto magnitude = wholeNumber(negative ? token.substr(1) : token);
-    if (!magnitude) return std::nullopt;
+    if (!magnitude || *magnitude > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) return std::nullopt;
     const auto value = static_cast<std::int64_t>(*magnitude);
     return negative ? -value : value;
 }

@@ -241,6 +241,7 @@ TEST(FrameFolder, AnImageWithoutATimingRowIsMissingAndBadRowsNameTheirLine) {
         {"3,,3,0\n", file + ":1: camera: expected a camera name"},
         {"3,left,-1,0\n", file + ":1: trigger_index: expected a whole number, got '-1'"},
         {"3,left,3,1.5\n", file + ":1: timestamp_us: expected an integer, got '1.5'"},
+        {"3,left,3,9999999999999999999\n", file + ":1: timestamp_us: expected an integer, got '9999999999999999999'"},
         {"3,left,3,0\n4,left,4,0\n3,left,3,9\n",
          file + ":3: frame 3, camera left is already on line 1 (two recordings in one folder?)"},
     };
