@@ -49,7 +49,7 @@ public:
         if (rate_hz_ > 0 && !trident::waitUntilDue(trident::dueTime(start_, played_, rate_hz_), timeout)) {
             return std::nullopt;
         }
-        auto set = trident::frame_io::readTriplet(folder_, indices_[next_++], cameras_, {}, timing_ ? &*timing_ : nullptr);
+        auto set = trident::frame_io::readTriplet(folder_, indices_[next_++], cameras_, {}, timing_);
         // Played now; with timing.csv each camera keeps its recorded offset from the triplet's first.
         const auto now = trident::SteadyClock::now();
         std::optional<trident::SteadyClock::time_point> first;

@@ -108,7 +108,7 @@ int benchTracking(const std::string& dir, const std::string& cal, const std::vec
         for (const auto& c : rig.cameras) names.push_back(c.name());
         const auto timing = frame_io::loadTiming(dir);
         for (const auto i : frame_io::listFrameIndices(dir)) {
-            frames.push_back(frame_io::readTriplet(dir, i, names, {}, timing ? &*timing : nullptr));
+            frames.push_back(frame_io::readTriplet(dir, i, names, {}, timing));
             if (frames.size() == 64) break;
         }
         if (frames.empty()) throw ConfigError(dir, "no frame triplets");

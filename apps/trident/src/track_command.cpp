@@ -41,7 +41,7 @@ Runner addTrackCommand(CLI::App& app) {
         if (indices.empty()) throw ConfigError(opt->frames, "no NNNNNN_<camera>.png frames in this folder");
         const auto timing = frame_io::loadTiming(opt->frames);
         for (const auto index : indices) {
-            const auto frames = frame_io::readTriplet(opt->frames, index, names, sizes, timing ? &*timing : nullptr);
+            const auto frames = frame_io::readTriplet(opt->frames, index, names, sizes, timing);
             auto result = pipeline.process(frames);
             result.frame.timestamp.frame_index = index;
             if (opt->json) {

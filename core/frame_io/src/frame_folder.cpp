@@ -1,9 +1,9 @@
 #include "trident/frame_io/frame_folder.hpp"
 
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 
@@ -73,19 +73,13 @@ std::vector<std::uint64_t> listFrameIndices(const fs::path& dir) {
 namespace {
 constexpr const char* kTimingHeader = "frame,camera,trigger_index,timestamp_us";
 
-std::optional<std::uint64_t> wholeNumber(std::string_view token) {
-    if (token.empty() || token.find_first_not_of("0123456789") != std::string_view::npos || token.size() > 19) {
-        return std::nullopt;
-    }
-    return std::stoull(std::string(token));
-}
-
-std::optional<std::int64_t> signedNumber(std::string_view token) {
-    const bool negative = !token.empty() && token.front() == '-';
-    const auto magnitude = wholeNumber(negative ? token.substr(1) : token);
-    if (!magnitude || *magnitude > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) return std::nullopt;
-    const auto value = static_cast<std::int64_t>(*magnitude);
-    return negative ? -value : value;
+// A whole token as an integer of type T (no sign for unsigned T); nullopt when it is not, or out of range.
+template <class T>
+std::optional<T> integer(std::string_view token) {
+    T value{};
+    const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
+    if (error != std::errc{} || end != token.data() + token.size() || token.empty()) return std::nullopt;
+    return value;
 }
 }  // namespace
 
@@ -96,7 +90,6 @@ std::optional<FrameTiming> loadTiming(const fs::path& dir) {
     std::ifstream in(file, std::ios::binary);
     if (!in) throw ConfigError(file.string(), "cannot be read");
     FrameTiming timing;
-    std::map<std::pair<std::uint64_t, std::string>, std::size_t> first_line;
     std::string line;
     for (std::size_t n = 1; std::getline(in, line); ++n) {
         const std::string where = file.string() + ":" + std::to_string(n);
@@ -107,27 +100,25 @@ std::optional<FrameTiming> loadTiming(const fs::path& dir) {
             throw ConfigError(where, "expected 4 fields \"" + std::string(kTimingHeader) + "\", got " +
                                          std::to_string(fields.size()));
         }
-        const auto frame = wholeNumber(fields[0]);
-        const auto trigger = wholeNumber(fields[2]);
-        const auto time = signedNumber(fields[3]);
+        const auto frame = integer<std::uint64_t>(fields[0]);
+        const auto trigger = integer<std::uint64_t>(fields[2]);
+        const auto time = integer<std::int64_t>(fields[3]);
         if (!frame) throw ConfigError(where, "frame: expected a whole number, got " + config::quoted(fields[0]));
         if (fields[1].empty()) throw ConfigError(where, "camera: expected a camera name");
         if (!trigger) throw ConfigError(where, "trigger_index: expected a whole number, got " + config::quoted(fields[2]));
         if (!time) throw ConfigError(where, "timestamp_us: expected an integer, got " + config::quoted(fields[3]));
-        const std::pair<std::uint64_t, std::string> key{*frame, std::string(fields[1])};
-        if (const auto seen = first_line.find(key); seen != first_line.end()) {
-            throw ConfigError(where, "frame " + std::to_string(*frame) + ", camera " + key.second +
-                                         " is already on line " + std::to_string(seen->second) +
+        const auto [row, added] = timing.try_emplace({*frame, std::string(fields[1])}, CameraTiming{*trigger, *time, n});
+        if (!added) {
+            throw ConfigError(where, "frame " + std::to_string(*frame) + ", camera " + std::string(fields[1]) +
+                                         " is already on line " + std::to_string(row->second.line) +
                                          " (two recordings in one folder?)");
         }
-        first_line[key] = n;
-        timing[key] = {*trigger, *time};
     }
     return timing;
 }
 
 FrameSet readTriplet(const fs::path& dir, std::uint64_t index, const std::vector<std::string>& cameras,
-                     const std::map<std::string, std::pair<int, int>>& expected_size, const FrameTiming* timing) {
+                     const std::map<std::string, std::pair<int, int>>& expected_size, const std::optional<FrameTiming>& timing) {
     FrameSet set;
     set.trigger_index = index;
     for (const auto& cam : cameras) {
@@ -148,11 +139,11 @@ FrameSet readTriplet(const fs::path& dir, std::uint64_t index, const std::vector
                     f.error = file.string() + ": image is " + std::to_string(img.width) + "x" +
                               std::to_string(img.height) + ", the calibration expects " +
                               std::to_string(it->second.first) + "x" + std::to_string(it->second.second);
-                } else if (timing != nullptr && !timing->count({index, cam})) {
+                } else if (timing && !timing->count({index, cam})) {
                     f.status = CameraStatus::MISSING;
                     f.error = file.filename().string() + ": no row in " + kTimingFile + ", its synchronisation is unknown";
                 } else {
-                    if (timing != nullptr) {
+                    if (timing) {
                         const CameraTiming& t = timing->at({index, cam});
                         f.trigger_index = t.trigger_index;
                         f.timestamp.time = SteadyClock::time_point(

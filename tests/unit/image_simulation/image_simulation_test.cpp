@@ -207,7 +207,7 @@ TEST(FrameFolder, TimingKeepsEachCamerasTriggerIndexAndTimestamp) {
     ASSERT_TRUE(timing.has_value());
     EXPECT_EQ(timing->size(), 6u);
     const auto written = sim.render({}, 8, f).frames;
-    const auto back = frame_io::readTriplet(dir.path(), 8, {"left", "middle", "right"}, {}, &*timing);
+    const auto back = frame_io::readTriplet(dir.path(), 8, {"left", "middle", "right"}, {}, timing);
     for (const auto& cam : {"left", "middle", "right"}) {
         const auto& want = written.cameras.at(cam);
         const auto& got = back.cameras.at(cam);
@@ -229,7 +229,7 @@ TEST(FrameFolder, AnImageWithoutATimingRowIsMissingAndBadRowsNameTheirLine) {
     frame_io::writeTriplet(dir.path(), sim.render({}, 3).frames);
     dir.write("timing.csv", "frame,camera,trigger_index,timestamp_us\n3,left,3,1000\n3,middle,3,1000\n");
     const auto timing = frame_io::loadTiming(dir.path());
-    const auto set = frame_io::readTriplet(dir.path(), 3, {"left", "middle", "right"}, {}, &*timing);
+    const auto set = frame_io::readTriplet(dir.path(), 3, {"left", "middle", "right"}, {}, timing);
     EXPECT_EQ(set.cameras.at("middle").status, CameraStatus::OK);
     EXPECT_EQ(set.cameras.at("right").status, CameraStatus::MISSING);
     EXPECT_EQ(set.cameras.at("right").error, "000003_right.png: no row in timing.csv, its synchronisation is unknown");

@@ -29,6 +29,7 @@ inline constexpr const char* kTimingFile = "timing.csv";
 struct CameraTiming {
     std::uint64_t trigger_index = 0;
     std::int64_t timestamp_us = 0;
+    std::size_t line = 0;  // in timing.csv
 };
 using FrameTiming = std::map<std::pair<std::uint64_t, std::string>, CameraTiming>;  // (frame, camera)
 
@@ -42,7 +43,7 @@ std::optional<FrameTiming> loadTiming(const std::filesystem::path& dir);
 // timing row is MISSING, since its synchronisation is unknown.
 FrameSet readTriplet(const std::filesystem::path& dir, std::uint64_t index, const std::vector<std::string>& cameras,
                      const std::map<std::string, std::pair<int, int>>& expected_size = {},
-                     const FrameTiming* timing = nullptr);
+                     const std::optional<FrameTiming>& timing = std::nullopt);
 // Writes the cameras that have an image, and appends their rows to timing.csv.
 void writeTriplet(const std::filesystem::path& dir, const FrameSet& frames);
 
