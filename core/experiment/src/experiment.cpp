@@ -357,6 +357,7 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
         RigidTransform reference_to_image(frames::kReference, frames::kImage, world.reference_to_image);
         if (!c.registration_ideal) {
             registration::PairedOptions ro;
+            ro.ordered = true;  // the operator touches the beads in the layout's order
             const auto reg = registration::registerPoints(image_points, touched, {plan.entry_mm, plan.apex_mm}, ro,
                                                           frames::kImage, frames::kReference);
             reference_to_image = reg.moving_to_fixed;

@@ -60,7 +60,7 @@ SiteConfig loadSiteConfig(const fs::path& file) {
     const config::Json json = config::readJsonFile(file);
     const JsonReader root(json, file.string());
     root.expectObject({"site", "plugins", "tracker", "frame_source", "sinks", "tools", "calibration", "logging", "gui",
-                       "safety"});
+                       "safety", "registration"});
     SiteConfig site;
     site.file = file;
     const fs::path base = fs::absolute(file).parent_path();
@@ -123,6 +123,16 @@ SiteConfig loadSiteConfig(const fs::path& file) {
     if (auto safety = root.optionalChild("safety")) {
         safety->expectObject({"stale_after_ms"});
         site.safety.stale_after_ms = safety->optionalNumber("stale_after_ms", site.safety.stale_after_ms, 10.0, 1000.0);
+    }
+    if (auto reg = root.optionalChild("registration")) {
+        reg->expectObject({"max_fre_mm", "max_fiducial_error_mm", "max_verification_error_mm"});
+        const auto limit = [&](const char* key) -> std::optional<double> {
+            if (!reg->has(key)) return std::nullopt;
+            return reg->optionalNumber(key, 0.0, 0.01, 10.0);
+        };
+        site.registration.max_fre_mm = limit("max_fre_mm");
+        site.registration.max_fiducial_error_mm = limit("max_fiducial_error_mm");
+        site.registration.max_verification_error_mm = limit("max_verification_error_mm");
     }
     return site;
 }

@@ -62,10 +62,24 @@ void checkStepResult(Step step, const Json& result, const std::string& source) {
         case Step::LOAD_IMAGE: requireKeys(r, {"series"}, "the output of `trident dicom info --json`"); return;
         case Step::PLAN: readPlanStep(r); return;
         case Step::CALIBRATE_INSTRUMENT: instrument_calibration::readInstrumentModel(r); return;
-        case Step::REGISTER:
-            readRegistration(r);
+        case Step::REGISTER: {
             requireKeys(r, {"fre_rms_mm"}, "the output of `trident register --json`");
+            if (!r.optionalBool("accepted", true)) {
+                const auto why = r.optionalString("message");
+                r.fail("accepted", "a refused registration is never recorded" + (why ? " (" + *why + ")" : std::string()) +
+                                       ": register again");
+            }
+            readRegistration(r);
+            const double fre = r.requiredNumber("fre_rms_mm", 0.0, 1e6);
+            if (r.has("parameters")) {  // the limits the registration was made under still hold
+                const JsonReader p = r.child("parameters");
+                if (const auto limit = p.maybeNumber("max_fre_mm", 0.0, 1e6); limit && fre > *limit) {
+                    r.fail("fre_rms_mm", "FRE RMS " + std::to_string(fre) + " mm is beyond the registration's own limit of " +
+                                             std::to_string(*limit) + " mm (" + p.where("max_fre_mm") + ")");
+                }
+            }
             return;
+        }
         case Step::NAVIGATE:
             r.expectObject({"session_log", "frames", "valid_frames", "degraded_frames", "invalid_frames"});
             r.requiredString("session_log");

@@ -105,7 +105,11 @@ Correspondence findCorrespondence(const std::vector<Eigen::Vector3d>& fixed,
         return (fixed[static_cast<std::size_t>(i)] - fixed[static_cast<std::size_t>(j)]).norm();
     };
 
-    std::map<std::vector<int>, double> rms_of;  // every distinct assignment seen, with its RMS
+    struct Seen {
+        double rms = 0.0;
+        Eigen::Isometry3d t;
+    };
+    std::map<std::vector<int>, Seen> seen;  // every distinct assignment, with its RMS and transform
     for (const auto& [i, j, k] : fixedTriplets(fixed)) {
         const double dij = fd(i, j), djk = fd(j, k), dik = fd(i, k);
         for (int a = 0; a < static_cast<int>(nm); ++a) {
@@ -130,30 +134,40 @@ Correspondence findCorrespondence(const std::vector<Eigen::Vector3d>& fixed,
                         if (index[f] >= 0) s2 += (t * moving[static_cast<std::size_t>(index[f])] - fixed[f]).squaredNorm();
                     }
                     const double rms = std::sqrt(s2 / matched);
-                    auto it = rms_of.find(index);
-                    if (it == rms_of.end() || rms < it->second) rms_of[index] = rms;
+                    auto it = seen.find(index);
+                    if (it == seen.end() || rms < it->second.rms) seen[index] = {rms, t};
                 }
             }
         }
     }
-    if (rms_of.empty()) return out;
+    if (seen.empty()) return out;
     const auto count = [](const std::vector<int>& v) {
         return static_cast<int>(std::count_if(v.begin(), v.end(), [](int x) { return x >= 0; }));
     };
     const auto better = [&](const auto& a, const auto& b) {  // more pairs, then lower RMS
         const int ca = count(a.first), cb = count(b.first);
-        return ca != cb ? ca > cb : a.second < b.second;
+        return ca != cb ? ca > cb : a.second.rms < b.second.rms;
     };
-    auto best = rms_of.begin();
-    for (auto it = rms_of.begin(); it != rms_of.end(); ++it) {
+    auto best = seen.begin();
+    for (auto it = seen.begin(); it != seen.end(); ++it) {
         if (better(*it, *best)) best = it;
     }
     out.moving_index = best->first;
     out.matched = count(best->first);
-    out.rms_mm = best->second;
+    out.rms_mm = best->second.rms;
+    // A rival is an assignment with as many pairs that places the fixed points elsewhere (a symmetric
+    // layout); one that differs only in which of two coincident moving points it takes (a touch repeated)
+    // is the same registration.
+    const Eigen::Isometry3d best_inverse = best->second.t.inverse();
+    const auto elsewhere = [&](const Eigen::Isometry3d& t) {
+        const Eigen::Isometry3d inv = t.inverse();
+        double worst = 0.0;
+        for (const auto& f : fixed) worst = std::max(worst, (inv * f - best_inverse * f).norm());
+        return worst > gate_mm;
+    };
     double second = std::numeric_limits<double>::infinity();
-    for (auto it = rms_of.begin(); it != rms_of.end(); ++it) {
-        if (it != best && count(it->first) == out.matched) second = std::min(second, it->second);
+    for (auto it = seen.begin(); it != seen.end(); ++it) {
+        if (it != best && count(it->first) == out.matched && elsewhere(it->second.t)) second = std::min(second, it->second.rms);
     }
     if (std::isfinite(second)) {
         out.second_rms_mm = second;

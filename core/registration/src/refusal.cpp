@@ -13,6 +13,9 @@ std::string_view toString(RefusalReason reason) {
         case RefusalReason::COLLINEAR: return "collinear";
         case RefusalReason::NO_CORRESPONDENCE: return "no_correspondence";
         case RefusalReason::AMBIGUOUS: return "ambiguous";
+        case RefusalReason::OUTLIER: return "outlier";
+        case RefusalReason::POOR_FIT: return "poor_fit";
+        case RefusalReason::WRONG_ORDER: return "wrong_order";
         case RefusalReason::INVALID_INPUT: return "invalid_input";
     }
     return "unknown";

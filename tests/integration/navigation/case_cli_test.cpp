@@ -130,6 +130,24 @@ TEST(CaseCli, BadStepResultsNameTheFileAndField) {
     r = run(f.record("register", bad_reg));
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.out.find("bad_reg.json: /transform/from"), std::string::npos) << r.out;
+    // A refused registration (`trident register --json` with "accepted": false) is never recorded, and
+    // neither is one beyond its own FRE limit.
+    const auto refused = f.dir.write(
+        "refused.json", json{{"accepted", false}, {"reason", "poor_fit"}, {"message", "the fit is beyond the site's limits"},
+                             {"transform", {{"from", "reference"}, {"to", "image"}, {"matrix", kIdentity}}},
+                             {"fre_rms_mm", 3.0}}
+                            .dump());
+    r = run(f.record("register", refused));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.out.find("refused.json: /accepted: a refused registration is never recorded"), std::string::npos) << r.out;
+    const auto beyond = f.dir.write(
+        "beyond.json", json{{"transform", {{"from", "reference"}, {"to", "image"}, {"matrix", kIdentity}}},
+                            {"fre_rms_mm", 1.4}, {"parameters", {{"max_fre_mm", 1.0}}}}
+                           .dump());
+    r = run(f.record("register", beyond));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.out.find("beyond.json: /fre_rms_mm"), std::string::npos) << r.out;
+    EXPECT_EQ(stateOf(caseStatus(f.case_dir), "register"), "available");
     const auto bad_instrument = f.dir.write("bad_instrument.json", json{{"name", "x"}, {"tool", "handpiece"}}.dump());
     r = run(f.record("calibrate_instrument", bad_instrument));
     EXPECT_EQ(r.code, 2);

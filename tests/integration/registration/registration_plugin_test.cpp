@@ -75,3 +75,21 @@ TEST(RegistrationPlugin, NamesBadParametersAndMixedFrames) {
     in.moving.resize(2);
     EXPECT_THROW(method->registerPoints(in), ConfigError);
 }
+
+TEST(RegistrationPlugin, AFitBeyondTheConfiguredLimitIsRefusedNotReturned) {
+    kernel::PluginRegistry r;
+    ASSERT_TRUE(r.load(kPlugin));
+    auto method = r.createRegistration("fiducial_registration");
+    method->configure(params(R"({"fle_mm": 0.5, "max_fre_mm": 0.2, "max_fiducial_error_mm": 0.4})"));
+    auto in = input();
+    in.moving[1].p += Eigen::Vector3d(0.6, 0.5, 0.0);  // FRE about 0.6 mm at that fiducial
+    try {
+        method->registerPoints(in);
+        ADD_FAILURE() << "a fit beyond the limits was returned";
+    } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("registration.max_fre_mm 0.2"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("fiducial 2"), std::string::npos) << e.what();
+    }
+    method->configure(params(R"({"fle_mm": 0.5})"));
+    EXPECT_LT(method->registerPoints(in).fre_rms_mm, 1.0);
+}

@@ -37,9 +37,7 @@ TEST(Correspondence, RecoversTheOrderOfShuffledNoisyPoints) {
         for (std::size_t i = 0; i < image.size(); ++i) {
             moving[static_cast<std::size_t>(perm[i])] = t.inverse() * image[i] + test::noise3(rng, 0.25);
         }
-        PairedOptions o;
-        o.find_correspondence = true;
-        const auto r = registerPoints(image, moving, {}, o);
+        const auto r = registerPoints(image, moving, {}, {});
         EXPECT_EQ(r.correspondence, perm);
         EXPECT_LT(r.fre_rms_mm, 0.6);
         for (const auto& p : image) EXPECT_LT((r.moving_to_fixed.applyToPoint(t.inverse() * p) - p).norm(), 1.0);
@@ -57,20 +55,21 @@ TEST(Correspondence, KeepsTheRightPairsAroundAnOutlierAndFlagsIt) {
     }
     moving[5] += Eigen::Vector3d(3, 2, -2);  // fixed point 3 (perm[3] == 5) was touched badly
     PairedOptions o;
-    o.find_correspondence = true;
     o.fle_mm = 0.15;
     const auto r = registerPoints(image, moving, {}, o);
-    EXPECT_EQ(r.correspondence, perm);
-    EXPECT_EQ(r.outlier, 3);
-    EXPECT_NE(r.outlier_reason.find("fiducial 4"), std::string::npos) << r.outlier_reason;
+    auto kept = perm;
+    kept[3] = -1;  // excluded from the fit
+    EXPECT_EQ(r.correspondence, kept);
+    ASSERT_EQ(r.outliers.size(), 1u);
+    EXPECT_EQ(r.outliers[0].fixed_index, 3);
+    EXPECT_EQ(r.outliers[0].moving_index, 5);
+    EXPECT_NE(r.outliers[0].reason.find("fiducial 4"), std::string::npos) << r.outliers[0].reason;
 }
 
 TEST(Correspondence, RefusesASymmetricLayout) {
     // A square: four rotations fit equally well.
     const std::vector<Eigen::Vector3d> square = {{0, 0, 0}, {20, 0, 0}, {20, 20, 0}, {0, 20, 0}};
-    PairedOptions o;
-    o.find_correspondence = true;
-    const auto e = refusalOf([&] { registerPoints(square, square, {}, o); });
+    const auto e = refusalOf([&] { registerPoints(square, square, {}, {}); });
     EXPECT_EQ(e.reason(), RefusalReason::AMBIGUOUS);
     EXPECT_NE(std::string(e.what()).find("ambiguous"), std::string::npos);
 }
@@ -83,9 +82,7 @@ TEST(Correspondence, RefusesPointSetsThatDoNotMatch) {
         a.emplace_back(u(rng), u(rng), u(rng));
         b.emplace_back(u(rng) * 3, u(rng) * 3, u(rng) * 3);
     }
-    PairedOptions o;
-    o.find_correspondence = true;
-    const auto e = refusalOf([&] { registerPoints(a, b, {}, o); });
+    const auto e = refusalOf([&] { registerPoints(a, b, {}, {}); });
     EXPECT_EQ(e.reason(), RefusalReason::NO_CORRESPONDENCE);
 }
 

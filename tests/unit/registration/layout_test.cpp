@@ -127,5 +127,5 @@ TEST(FiducialLayout, VolumeToRegistrationAgainstTheTruth) {
     const auto r = registerPoints(ordered.centers_mm, touches, {site}, o);
     const double tre = (r.moving_to_fixed.applyToPoint(ref_to_image.inverse() * site) - site).norm();
     EXPECT_LT(tre, 4 * r.predicted_tre_mm[0]) << "TRE " << tre << " predicted " << r.predicted_tre_mm[0];
-    EXPECT_EQ(r.outlier, -1) << r.outlier_reason;
+    EXPECT_TRUE(r.outliers.empty()) << ::testing::PrintToString(r.warnings);
 }

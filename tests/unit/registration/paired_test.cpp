@@ -34,7 +34,8 @@ TEST(PairedRegistration, RecoversAnExactTransformWithZeroFre) {
         ASSERT_EQ(r.fre_mm.size(), image.size());
         for (double e : r.fre_mm) EXPECT_LT(e, 1e-9);
         EXPECT_LT(r.fre_rms_mm, 1e-9);
-        EXPECT_EQ(r.outlier, -1);
+        EXPECT_TRUE(r.outliers.empty());
+        EXPECT_EQ(r.used, (std::vector<int>{0, 1, 2, 3, 4, 5}));
         ASSERT_EQ(r.predicted_tre_mm.size(), 1u);
         EXPECT_GT(r.predicted_tre_mm[0], 0.0);
         EXPECT_EQ(r.correspondence, (std::vector<int>{0, 1, 2, 3, 4, 5}));
@@ -47,7 +48,10 @@ TEST(PairedRegistration, FreIsTheResidualOfEachFiducial) {
     const auto image = test::uTubeFiducials();
     auto moving = image;
     moving[2] += Eigen::Vector3d(0, 0, 1.0);
-    const auto r = registerPoints(image, moving, {}, {});
+    PairedOptions keep_all;  // the plain least-squares fit: no exclusion
+    keep_all.ordered = true;
+    keep_all.outlier_factor = 1e6;
+    const auto r = registerPoints(image, moving, {}, keep_all);
     double s2 = 0;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     for (std::size_t i = 0; i < image.size(); ++i) {
@@ -75,15 +79,25 @@ TEST(PairedRegistration, RefusesDegenerateInputWithTheReason) {
     const auto u = test::uTubeFiducials();
     auto fewer = u;
     fewer.pop_back();
-    e = refusalOf([&] { registerPoints(u, fewer, {}, {}); });
+    PairedOptions ordered;
+    ordered.ordered = true;
+    e = refusalOf([&] { registerPoints(u, fewer, {}, ordered); });
     EXPECT_EQ(e.reason(), RefusalReason::COUNT_MISMATCH);
-    EXPECT_NE(std::string(e.what()).find("6 fixed"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("6 fiducials (image) and 5 tracker points"), std::string::npos) << e.what();
 
     auto nan = u;
     nan[3].y() = std::nan("");
     e = refusalOf([&] { registerPoints(u, nan, {}, {}); });
     EXPECT_EQ(e.reason(), RefusalReason::NON_FINITE_INPUT);
-    EXPECT_NE(std::string(e.what()).find("moving point 4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tracker point 4"), std::string::npos) << e.what();
+    e = refusalOf([&] { registerPoints(nan, u, {}, {}); });
+    EXPECT_NE(std::string(e.what()).find("image fiducial 4"), std::string::npos) << e.what();
+
+    auto duplicate = u;
+    duplicate[4] = duplicate[1] + Eigen::Vector3d(0.2, 0, 0);
+    e = refusalOf([&] { registerPoints(duplicate, u, {}, {}); });
+    EXPECT_EQ(e.reason(), RefusalReason::INVALID_INPUT);
+    EXPECT_NE(std::string(e.what()).find("image fiducials 2 and 5 are 0.2 mm apart"), std::string::npos) << e.what();
 
     PairedOptions zero;
     zero.fle_mm = 0;
@@ -109,14 +123,18 @@ TEST(PairedRegistration, FlagsAndNamesAnOutlierFiducial) {
         moving[static_cast<std::size_t>(bad)] += t.inverse().linear() * Eigen::Vector3d(2.0, -1.5, 1.0);  // 2.7 mm
         PairedOptions o;
         o.fle_mm = fle;
-        const auto r = registerPoints(image, moving, {}, o);
-        if (r.outlier == bad) ++flagged_right;
-        if (r.outlier >= 0) {
-            EXPECT_NE(r.outlier_reason.find("fiducial " + std::to_string(r.outlier + 1)), std::string::npos);
-            EXPECT_FALSE(r.warnings.empty());
+        for (bool ordered : {false, true}) {
+            o.ordered = ordered;
+            const auto r = registerPoints(image, moving, {}, o);
+            if (r.outliers.size() == 1 && r.outliers[0].fixed_index == bad) ++flagged_right;
+            for (const auto& x : r.outliers) {
+                EXPECT_NE(x.reason.find("fiducial " + std::to_string(x.fixed_index + 1)), std::string::npos) << x.reason;
+                EXPECT_TRUE(std::isnan(r.fre_mm[static_cast<std::size_t>(x.fixed_index)]));
+            }
+            EXPECT_EQ(r.used.size() + r.outliers.size(), image.size());
         }
     }
-    EXPECT_GE(flagged_right, 48);
+    EXPECT_GE(flagged_right, 2 * 48);
 }
 
 TEST(PairedRegistration, RarelyFlagsAnOutlierInPureNoise) {
@@ -129,7 +147,7 @@ TEST(PairedRegistration, RarelyFlagsAnOutlierInPureNoise) {
         for (auto& p : moving) p += test::noise3(rng, 0.3);
         PairedOptions o;
         o.fle_mm = 0.3;
-        if (registerPoints(image, moving, {}, o).outlier >= 0) ++flagged;
+        if (!registerPoints(image, moving, {}, o).outliers.empty()) ++flagged;
     }
     // A 3-sigma limit on a 3D residual: a few per cent of noise-only trials at most.
     EXPECT_LT(flagged, 20) << flagged << " of 400 noise-only trials flagged an outlier";

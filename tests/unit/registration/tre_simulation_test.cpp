@@ -16,6 +16,17 @@ namespace {
 // Implant sites in the image frame: a molar, a premolar and an incisor region, below the tube.
 const std::vector<Eigen::Vector3d> kTargets = {{-22, 10, -15}, {14, 24, -12}, {0, 32, -20}};
 
+// The plain least-squares fit that Fitzpatrick's formula describes: pairs as given, nothing excluded,
+// no limits.
+PairedOptions plainFit(double fle_mm) {
+    PairedOptions o;
+    o.fle_mm = fle_mm;
+    o.ordered = true;
+    o.outlier_factor = 1e9;
+    o.max_fre_mm = o.max_fiducial_error_mm = 1e3;
+    return o;
+}
+
 }  // namespace
 
 TEST(TreSimulation, MeasuredRmsTreFollowsThePredictionAsFleIsSwept) {
@@ -36,9 +47,7 @@ TEST(TreSimulation, MeasuredRmsTreFollowsThePredictionAsFleIsSwept) {
                 fixed.push_back(p + test::noise3(rng, side));
                 moving.push_back(ref_to_image.inverse() * (p + test::noise3(rng, side)));
             }
-            PairedOptions o;
-            o.fle_mm = fle;
-            const auto r = registerPoints(fixed, moving, kTargets, o);
+            const auto r = registerPoints(fixed, moving, kTargets, plainFit(fle));
             if (t == 0) predicted = r.predicted_tre_mm;
             for (std::size_t k = 0; k < kTargets.size(); ++k) {
                 const Eigen::Vector3d target_ref = ref_to_image.inverse() * kTargets[k];
@@ -98,8 +107,15 @@ TEST(TreSimulation, HeadMotionBetweenTouchesLeavesTheResultUnchanged) {
             worst_moving = std::max(worst_moving, (b.moving_to_fixed.applyToPoint(t_ref) - a.moving_to_fixed.applyToPoint(t_ref)).norm());
         }
         EXPECT_NEAR(a.fre_rms_mm, b.fre_rms_mm, 1e-9);
-        // Registering the raw tracker-frame touches instead: the head motion ruins the fit.
-        naive_error = std::max(naive_error, registerPoints(image, naive_world, {}, {}).fre_rms_mm);
+        // Registering the raw tracker-frame touches instead: the head motion ruins the fit, and the
+        // registration refuses it.
+        naive_error = std::max(naive_error, registerPoints(image, naive_world, {}, plainFit(0.25)).fre_rms_mm);
+        try {
+            const auto naive = registerPoints(image, naive_world, {}, {});
+            ADD_FAILURE() << "registered " << naive.used.size() << " fiducials, FRE " << naive.fre_rms_mm << " "
+                          << ::testing::PrintToString(naive.warnings);
+        } catch (const RegistrationRefused&) {
+        }
     }
     EXPECT_LT(worst_static, 0.5);  // within noise (tracker noise 0.1 mm RMS)
     EXPECT_LT(worst_moving, 1e-9);
@@ -120,9 +136,7 @@ TEST(TreSimulation, HeadMotionWithIndependentNoiseStaysWithinThePrediction) {
             const RigidTransform p("reference", "tracker", pose);
             ref.push_back(toReference(p, p.applyToPoint(ref_to_image.inverse() * image[i]) + test::noise3(rng, fle)));
         }
-        PairedOptions o;
-        o.fle_mm = fle;
-        const auto r = registerPoints(image, ref, kTargets, o);
+        const auto r = registerPoints(image, ref, kTargets, plainFit(fle));
         sum2_moving += (r.moving_to_fixed.applyToPoint(ref_to_image.inverse() * kTargets[0]) - kTargets[0]).squaredNorm();
     }
     const double predicted = predictTre(image, kTargets[0], fle);

@@ -38,6 +38,14 @@ struct SafetySettings {
     double stale_after_ms = 100.0;
 };
 
+// Registration limits ("registration" in the site file); unset keys keep the registration library's
+// defaults (docs/registration.md).
+struct RegistrationSettings {
+    std::optional<double> max_fre_mm;                 // "max_fre_mm": RMS FRE of the fiducials used
+    std::optional<double> max_fiducial_error_mm;      // "max_fiducial_error_mm": FRE of any one
+    std::optional<double> max_verification_error_mm;  // "max_verification_error_mm": a verification landmark
+};
+
 struct SiteConfig {
     std::filesystem::path file;
     std::string name;
@@ -51,6 +59,7 @@ struct SiteConfig {
     LogSettings log;
     GuiSettings gui;
     SafetySettings safety;
+    RegistrationSettings registration;
 };
 
 SiteConfig loadSiteConfig(const std::filesystem::path& file);

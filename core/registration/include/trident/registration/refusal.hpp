@@ -10,11 +10,14 @@ namespace trident::registration {
 
 enum class RefusalReason {
     TOO_FEW_POINTS,     // fewer than 3 fiducials
-    COUNT_MISMATCH,     // fixed and moving sets of different sizes
+    COUNT_MISMATCH,     // ordered sets of different sizes
     NON_FINITE_INPUT,   // a NaN or infinite coordinate
     COLLINEAR,          // fiducials (nearly) on one line
     NO_CORRESPONDENCE,  // no consistent pairing found (or layout beads missing)
     AMBIGUOUS,          // two different pairings fit equally well (symmetric layout)
+    OUTLIER,            // an outlier whose exclusion would leave too few fiducials
+    POOR_FIT,           // the fit is beyond the site's FRE limits
+    WRONG_ORDER,        // --ordered, but the points fit only in another order
     INVALID_INPUT,      // anything else (bad option value, empty volume, ...)
 };
 
