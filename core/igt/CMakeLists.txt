@@ -2,7 +2,7 @@
 # PLUS sequence files (reader, streaming writer, tool poses for calibration and registration).
 find_package(OpenIGTLink REQUIRED PATHS /usr/lib/openigtlink)
 add_library(trident_igt SHARED
-    src/igtl_codec.cpp src/sequence_file.cpp src/tracking_sequence.cpp src/server.cpp src/client.cpp)
+    src/igtl_codec.cpp src/sequence_file.cpp src/tracking_sequence.cpp src/touch_detector.cpp src/server.cpp src/client.cpp)
 add_library(Trident::igt ALIAS trident_igt)
 target_include_directories(trident_igt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(trident_igt SYSTEM PRIVATE ${OpenIGTLink_INCLUDE_DIRS})

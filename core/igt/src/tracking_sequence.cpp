@@ -193,42 +193,17 @@ ToolPoseRecording readToolPoses(const std::filesystem::path& file, const std::st
     return rec;
 }
 
-std::vector<DwellPoint> dwellPoints(const ToolPoseRecording& recording, const Eigen::Vector3d& tip_mm,
-                                    const DwellOptions& options) {
-    std::vector<DwellPoint> out;
-    std::vector<Eigen::Vector3d> cluster;
-    std::size_t first = 0;
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    const auto flush = [&](std::size_t end_index) {
-        if (cluster.empty()) return;
-        const Eigen::Vector3d mean = sum / static_cast<double>(cluster.size());
-        const double begin = recording.timestamps_s[first];
-        const double end = recording.timestamps_s[end_index];
-        if (cluster.size() >= options.min_frames && end - begin >= options.min_duration_s) {
-            double ss = 0;
-            for (const auto& p : cluster) ss += (p - mean).squaredNorm();
-            out.push_back({mean, cluster.size(), std::sqrt(ss / static_cast<double>(cluster.size())), begin, end,
-                           recording.samples[first].source});
-        }
-        cluster.clear();
-        sum.setZero();
-    };
-    for (std::size_t i = 0; i < recording.samples.size(); ++i) {
-        const Eigen::Vector3d p = recording.samples[i].pose * tip_mm;
-        if (!cluster.empty()) {
-            const Eigen::Vector3d next_mean = (sum + p) / static_cast<double>(cluster.size() + 1);
-            bool fits = (p - next_mean).norm() <= options.max_motion_mm;
-            for (std::size_t k = 0; fits && k < cluster.size(); ++k) {
-                fits = (cluster[k] - next_mean).norm() <= options.max_motion_mm;
-            }
-            if (!fits) flush(i - 1);
-        }
-        if (cluster.empty()) first = i;
-        cluster.push_back(p);
-        sum += p;
+TouchDetection detectTouches(const ToolPoseRecording& recording, const Eigen::Vector3d& tip_mm,
+                             const TouchOptions& options) {
+    std::vector<Eigen::Vector3d> tips;
+    std::vector<std::string> sources;
+    tips.reserve(recording.samples.size());
+    sources.reserve(recording.samples.size());
+    for (const auto& s : recording.samples) {
+        tips.push_back(s.pose * tip_mm);
+        sources.push_back(s.source);
     }
-    if (!recording.samples.empty()) flush(recording.samples.size() - 1);
-    return out;
+    return detectTouches(recording.timestamps_s, tips, sources, options);
 }
 
 }  // namespace trident::igt

@@ -99,7 +99,8 @@ TEST(IgtCli, RegisterFindsEachTouchInAPointerRecording) {
     for (const auto& p : image) csv << p.x() << "," << p.y() << "," << p.z() << "\n";
     const auto image_csv = dir.write("image.csv", csv.str());
 
-    // A pointer with its tip at (0, 0, -100) rests 0.5 s on each fiducial (in the reference frame), moving between.
+    // A pointer with its tip at (0, 0, -100) rests 1 s on each fiducial (in the reference frame), moving between
+    // (a touch lasts at least 0.5 s, measured by a 0.5 s stillness window: docs/igt.md section 4).
     const Eigen::Vector3d tip(0, 0, -100);
     std::vector<trident::TrackingFrame> frames;
     const auto t0 = trident::SteadyClock::now();
@@ -119,7 +120,7 @@ TEST(IgtCli, RegisterFindsEachTouchInAPointerRecording) {
     };
     for (std::size_t k = 0; k < image.size(); ++k) {
         const Eigen::Vector3d at = ref_to_image.inverse() * image[k];
-        for (int i = 0; i < 25; ++i) addFrame(at, 0.2 + 0.01 * i);  // 0.5 s still, the pointer pivoting a little
+        for (int i = 0; i < 50; ++i) addFrame(at, 0.2 + 0.005 * i);  // 1 s still, the pointer pivoting a little
         const Eigen::Vector3d next = ref_to_image.inverse() * image[(k + 1) % image.size()];
         for (int i = 1; i < 10; ++i) addFrame(at + (next - at) * (i / 10.0), 0.2);
     }

@@ -164,7 +164,7 @@ TEST(ToolPoses, DwellPointsFindEachFiducialTouchedByThePointer) {
         }
     }
     const auto rec = readToolPoses(file, "pointer");
-    const auto dwells = dwellPoints(rec, tip);
+    const auto dwells = detectTouches(rec, tip).touches;
     ASSERT_EQ(dwells.size(), fiducials.size());
     for (std::size_t k = 0; k < fiducials.size(); ++k) {
         EXPECT_LT((dwells[k].point - fiducials[k]).norm(), 0.05) << "fiducial " << k;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "trident/igt/sequence_file.hpp"
+#include "trident/igt/touch_detector.hpp"
 #include "trident/instrument_calibration/pose_io.hpp"
 #include "trident/sdk/tracker.hpp"
 
@@ -88,23 +89,11 @@ struct ToolPoseOptions {
 ToolPoseRecording readToolPoses(const std::filesystem::path& file, const std::string& tool,
                                 const ToolPoseOptions& options = {});
 
-// Points where a pointer tip rested (for registration: one point per fiducial touched).
-struct DwellOptions {
-    double max_motion_mm = 0.5;    // every tip position of a dwell is within this of the dwell's mean
-    std::size_t min_frames = 10;   // fewer frames are not a dwell
-    double min_duration_s = 0.25;  // shorter is not a dwell
-};
-
-struct DwellPoint {
-    Eigen::Vector3d point = Eigen::Vector3d::Zero();  // mean tip position in the reference frame, mm
-    std::size_t frames = 0;
-    double rms_mm = 0.0;  // RMS distance of the tip positions from the mean
-    double begin_s = 0.0, end_s = 0.0;
-    std::string source;  // "file.mha:LINE" of the first frame
-};
-
-// The tip (`tip_mm`, tool frame) at rest, in time order.
-std::vector<DwellPoint> dwellPoints(const ToolPoseRecording& recording, const Eigen::Vector3d& tip_mm,
-                                    const DwellOptions& options = {});
+// Touches of a pointer from a recording (the detector and its method: touch_detector.hpp). The tip
+// is `tip_mm` in the pointer's tool frame; each sample's tip, pose * tip_mm, is in the recording's
+// reference frame, with the sample's "file.mha:LINE" as source. Frames skipped for their status
+// are gaps in time, so a dropout longer than options.max_gap_s ends a touch.
+TouchDetection detectTouches(const ToolPoseRecording& recording, const Eigen::Vector3d& tip_mm,
+                             const TouchOptions& options = {});
 
 }  // namespace trident::igt
