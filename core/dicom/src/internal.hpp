@@ -1,6 +1,7 @@
 #pragma once
 // Internals of trident_dicom: file headers (DCMTK), slice geometry and resampling (Eigen only).
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -9,6 +10,20 @@
 #include "trident/dicom/series.hpp"
 
 namespace trident::dicom::detail {
+
+// One decimal string (DS) value as written in the file: the number, and what its digits say about how
+// precisely it was written. `quantum` is one unit in the last written digit (10^(exponent - decimals));
+// 0 for a value written without a decimal point ("-40", "0", "1e-3"), whose precision is its writer's (see
+// uncertainty() in geometry.cpp). `significant` counts the
+// digits from the first non-zero one to the last written one (trailing zeros included; 0 for zero) and
+// `exponent` is the power of ten of the first non-zero digit.
+struct Written {
+    double value = 0, quantum = 0;
+    int significant = 0, exponent = 0;
+};
+
+// Parses one DS value ([+-]digits[.digits][(e|E)[+-]digits], blanks around it); false if it is not one.
+bool parseDecimal(const std::string& text, Written& out);
 
 // One 2D image: a single-frame file or one frame of a multi-frame file.
 struct Frame {
@@ -19,6 +34,11 @@ struct Frame {
     std::string geometry_problem;
     Eigen::Vector3d position = Eigen::Vector3d::Zero();                       // ImagePositionPatient
     Eigen::Vector3d row_dir = Eigen::Vector3d::UnitX(), col_dir = Eigen::Vector3d::UnitY();  // IOP
+    // The values as written: IPP x, y, z; IOP row x, y, z, col x, y, z; and, for a classic multi-frame
+    // image, the frame's GridFrameOffsetVector entry (position = IPP + offset * normal).
+    std::array<Written, 3> ipp{};
+    std::array<Written, 6> iop{};
+    Written grid_offset{};
     double row_spacing = 0, col_spacing = 0;  // PixelSpacing: between rows (along col_dir), between columns
     double thickness = 0;
     int rows = 0, cols = 0;
@@ -54,6 +74,10 @@ struct Plan {
     Eigen::Matrix3d direction = Eigen::Matrix3d::Identity();
     bool resample = false;
     double tilt_deg = 0, min_gap = 0, max_gap = 0;
+    // The slice positions against a regular grid (see planGeometry): how far the worst slice lies from
+    // the best-fitting regular grid along the normal and in plane, and how far the stored precision of
+    // IPP / IOP lets it lie.
+    double departure_normal = 0, departure_in_plane = 0, tolerance_normal = 0, tolerance_in_plane = 0;
     std::vector<std::string> warnings;
     // For resampling: per kept frame, its distance along the normal and its in-plane offset (mm along
     // row_dir, col_dir) from the first kept frame; and the grid's in-plane start.

@@ -16,12 +16,17 @@
 #include <algorithm>
 #include <Eigen/Geometry>
 #include <bit>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <limits>
 
 #include "internal.hpp"
 #include "trident/sdk/errors.hpp"
+
+// GCC 12 warns falsely on `"literal" + std::string` at -O3 (GCC bug 105329).
+#pragma GCC diagnostic ignored "-Wrestrict"
 
 namespace trident::dicom::detail {
 namespace {
@@ -94,24 +99,45 @@ DcmItem* group(DcmItem* per_frame, DcmItem* shared, const DcmTagKey& seq) {
     return sub(shared, seq);
 }
 
+// Reads the `n` values of decimal-string attribute `tag` (`name` in messages) as written. Returns what is
+// wrong ("" if nothing): missing, a wrong count, or a value that is not a decimal number.
+std::string readWritten(DcmItem* item, const DcmTagKey& tag, const std::string& name, Written* out, unsigned long n) {
+    DcmElement* e = nullptr;
+    if (!item || item->findAndGetElement(tag, e).bad() || !e || e->getLength() == 0) return name + " missing";
+    OFString all;
+    e->getOFStringArray(all);
+    const std::string quoted = "'" + std::string(all.c_str()).substr(0, 80) + "'";
+    if (e->getVM() != n) {
+        return name + " has " + std::to_string(e->getVM()) + " value(s), " + std::to_string(n) + " expected: " + quoted;
+    }
+    for (unsigned long i = 0; i < n; ++i) {
+        OFString v;
+        if (e->getOFString(v, i).bad() || !parseDecimal(v.c_str(), out[i])) {
+            return name + " value " + std::to_string(i + 1) + " of " + std::to_string(n) +
+                   " is not a decimal number: " + quoted;
+        }
+    }
+    return {};
+}
+
 // Fills geometry and rescale of `f` from the items that hold them (classic: all the dataset).
 void readFrameGeometry(Frame& f, DcmItem* position, DcmItem* orientation, DcmItem* measures) {
-    double ipp[3], iop[6], ps[2];
-    if (!numbers(position, DCM_ImagePositionPatient, ipp, 3)) {
-        f.geometry_problem = "ImagePositionPatient (0020,0032) missing or invalid: no patient geometry";
+    std::string problem = readWritten(position, DCM_ImagePositionPatient, "ImagePositionPatient (0020,0032)", f.ipp.data(), 3);
+    if (problem.empty()) {
+        problem = readWritten(orientation, DCM_ImageOrientationPatient, "ImageOrientationPatient (0020,0037)", f.iop.data(), 6);
+    }
+    if (!problem.empty()) {
+        f.geometry_problem = problem + ": no patient geometry";
         return;
     }
-    if (!numbers(orientation, DCM_ImageOrientationPatient, iop, 6)) {
-        f.geometry_problem = "ImageOrientationPatient (0020,0037) missing or invalid: no patient geometry";
-        return;
-    }
+    double ps[2];
     if (!numbers(measures, DCM_PixelSpacing, ps, 2) || !(ps[0] > 0) || !(ps[1] > 0)) {
         f.geometry_problem = "PixelSpacing (0028,0030) missing or not positive";
         return;
     }
-    f.position = Eigen::Vector3d(ipp[0], ipp[1], ipp[2]);
-    f.row_dir = Eigen::Vector3d(iop[0], iop[1], iop[2]);
-    f.col_dir = Eigen::Vector3d(iop[3], iop[4], iop[5]);
+    f.position = Eigen::Vector3d(f.ipp[0].value, f.ipp[1].value, f.ipp[2].value);
+    f.row_dir = Eigen::Vector3d(f.iop[0].value, f.iop[1].value, f.iop[2].value);
+    f.col_dir = Eigen::Vector3d(f.iop[3].value, f.iop[4].value, f.iop[5].value);
     f.row_spacing = ps[0];
     f.col_spacing = ps[1];
     double t = 0;
@@ -126,6 +152,49 @@ void readRescale(Frame& f, DcmItem* item) {
 }
 
 }  // namespace
+
+bool parseDecimal(const std::string& text, Written& out) {
+    const std::size_t first = text.find_first_not_of(' ');
+    if (first == std::string::npos) return false;
+    const std::string s = text.substr(first, text.find_last_not_of(std::string(" \0", 2)) - first + 1);
+    std::size_t i = (s[0] == '+' || s[0] == '-') ? 1 : 0;
+    std::string digits;  // the mantissa's digits, without the point
+    std::size_t int_digits = 0;
+    bool point = false;
+    for (; i < s.size() && (std::isdigit(static_cast<unsigned char>(s[i])) || (s[i] == '.' && !point)); ++i) {
+        if (s[i] == '.') {
+            point = true;
+            int_digits = digits.size();
+        } else {
+            digits += s[i];
+        }
+    }
+    if (!point) int_digits = digits.size();
+    if (digits.empty()) return false;
+    int exponent = 0;
+    if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+        std::size_t j = i + 1;
+        if (j < s.size() && s[j] == '+') ++j;  // from_chars takes '-' but not '+'
+        const auto [end, ec] = std::from_chars(s.data() + j, s.data() + s.size(), exponent);
+        if (ec != std::errc() || end != s.data() + s.size() || j == s.size()) return false;
+        i = s.size();
+    }
+    if (i != s.size()) return false;
+    const std::size_t start = s[0] == '+' ? 1 : 0;
+    double value = 0;
+    const auto [end, ec] = std::from_chars(s.data() + start, s.data() + s.size(), value);
+    if (ec != std::errc() || end != s.data() + s.size() || !std::isfinite(value)) return false;
+    out = Written{};
+    out.value = value;
+    const int decimals = static_cast<int>(digits.size() - int_digits);
+    out.quantum = point ? std::pow(10.0, exponent - decimals) : 0.0;
+    const std::size_t lead = digits.find_first_not_of('0');
+    if (lead != std::string::npos) {
+        out.significant = static_cast<int>(digits.size() - lead);
+        out.exponent = static_cast<int>(int_digits) - 1 - static_cast<int>(lead) + exponent;
+    }
+    return true;
+}
 
 bool readHeader(const std::filesystem::path& file, FileHeader& h, std::string& reason) {
     initDcmtk();
@@ -243,18 +312,26 @@ bool readHeader(const std::filesystem::path& file, FileHeader& h, std::string& r
     }
     // Classic multi-frame: frame k lies at ImagePositionPatient + offset_k along the normal
     // (GridFrameOffsetVector, RT dose); without it there is no per-frame geometry.
-    std::vector<double> offsets(static_cast<std::size_t>(h.frames));
-    const bool grid = numbers(ds, DCM_GridFrameOffsetVector, offsets.data(), h.frames);
+    std::vector<Written> offsets(static_cast<std::size_t>(h.frames));
+    std::string grid_problem;
+    if (!ds->tagExists(DCM_GridFrameOffsetVector)) {
+        grid_problem = "multi-frame image (" + std::to_string(h.frames) +
+                       " frames) without per-frame positions (no functional groups or GridFrameOffsetVector)";
+    } else {
+        grid_problem = readWritten(ds, DCM_GridFrameOffsetVector, "GridFrameOffsetVector (3004,000C)", offsets.data(),
+                                   static_cast<unsigned long>(h.frames));
+        if (!grid_problem.empty()) grid_problem += ": no per-frame positions";
+    }
     for (int k = 0; k < h.frames; ++k) {
         Frame g = f;
         g.frame = k;
         g.instance = base.instance * 100000 + k;
-        if (!grid) {
+        if (!grid_problem.empty()) {
             g.has_geometry = false;
-            g.geometry_problem = "multi-frame image (" + std::to_string(h.frames) +
-                                 " frames) without per-frame positions (no functional groups or GridFrameOffsetVector)";
+            g.geometry_problem = grid_problem;
         } else if (g.has_geometry) {
-            g.position = f.position + offsets[static_cast<std::size_t>(k)] * f.row_dir.cross(f.col_dir).normalized();
+            g.grid_offset = offsets[static_cast<std::size_t>(k)];
+            g.position = f.position + g.grid_offset.value * f.row_dir.cross(f.col_dir).normalized();
         }
         h.images.push_back(g);
     }

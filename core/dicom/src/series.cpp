@@ -97,6 +97,10 @@ SeriesInfo describe(const Series& s, const detail::Plan& plan) {
         info.gantry_tilt_deg = plan.tilt_deg;
         info.min_slice_gap_mm = plan.min_gap;
         info.max_slice_gap_mm = plan.max_gap;
+        info.grid_departure_normal_mm = plan.departure_normal;
+        info.grid_departure_in_plane_mm = plan.departure_in_plane;
+        info.grid_tolerance_normal_mm = plan.tolerance_normal;
+        info.grid_tolerance_in_plane_mm = plan.tolerance_in_plane;
         info.resampled = plan.resample;
     } else {
         for (const auto& f : s.files) info.files.push_back(f.file);
@@ -251,6 +255,9 @@ nlohmann::json toJson(const SeriesInfo& s) {
     for (int r = 0; r < 3; ++r) j["direction"].push_back({s.direction(r, 0), s.direction(r, 1), s.direction(r, 2)});
     j["gantry_tilt_deg"] = s.gantry_tilt_deg;
     j["slice_gap_mm"] = {{"min", s.min_slice_gap_mm}, {"max", s.max_slice_gap_mm}};
+    j["regular_grid"] = {
+        {"departure_mm", {{"normal", s.grid_departure_normal_mm}, {"in_plane", s.grid_departure_in_plane_mm}}},
+        {"tolerance_mm", {{"normal", s.grid_tolerance_normal_mm}, {"in_plane", s.grid_tolerance_in_plane_mm}}}};
     j["resampled"] = s.resampled;
     j["hu_range"] = {s.hu_min, s.hu_max};
     j["warnings"] = s.warnings;

@@ -1,5 +1,7 @@
 // trident dicom info: text, JSON and exit codes, on the real gantry-tilt head CT and on bad input;
 // and the dicom_cbct_loader plugin as the registry sees it.
+// GCC 12 warns falsely on `"literal" + std::string` at -O3 (GCC bug 105329).
+#pragma GCC diagnostic ignored "-Wrestrict"
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -7,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "../../unit/dicom/dicom_writer.hpp"
 #include "../cli_run.hpp"
 #include "trident/kernel/plugin_registry.hpp"
 #include "trident/sdk/errors.hpp"
@@ -60,6 +63,44 @@ TEST(DicomCli, InfoJsonOnTheGantryTiltSeries) {
     const auto js = nlohmann::json::parse(strict.out);
     EXPECT_EQ(js["series"][0]["loadable"], false);
     EXPECT_NE(js["series"][0]["refusal"].get<std::string>().find("gantry tilt"), std::string::npos);
+}
+
+TEST(DicomCli, JitterWithinTheStoredDigitsIsReadAsARegularGrid) {
+    // 20 oblique slices exactly 7 mm apart, ImagePositionPatient written to 4 significant digits: the gaps
+    // and the drift off the normal that the rounding makes are no reason to resample.
+    const fs::path dir = fs::temp_directory_path() / ("trident_dicom_cli_jitter_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const Eigen::Matrix3d rot = Eigen::AngleAxisd(8.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    for (int k = 0; k < 20; ++k) {
+        trident::test::SliceSpec s;
+        s.row = rot.col(0);
+        s.col = rot.col(1);
+        s.position = Eigen::Vector3d(-120.3, -131.7, -66.2) + 7.0 * k * rot.col(2);
+        s.rows = s.cols = 64;
+        s.row_spacing = s.col_spacing = 3.75;
+        s.instance = k + 1;
+        s.position_format = "%.4g";
+        trident::test::writeSlice(dir / ("IM" + std::to_string(k) + ".dcm"), s, trident::test::linearField);
+    }
+    const auto r = runStdout("dicom info " + dir.string() + " --json");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const auto s = nlohmann::json::parse(r.out)["series"].at(0);
+    EXPECT_EQ(s["resampled"], false);
+    EXPECT_EQ(s["dims"], nlohmann::json({64, 64, 20}));
+    EXPECT_NEAR(s["spacing_mm"][2].get<double>(), 7.0, 0.002);
+    const auto& g = s["regular_grid"];
+    EXPECT_LE(g["departure_mm"]["normal"].get<double>(), g["tolerance_mm"]["normal"].get<double>()) << g.dump();
+    EXPECT_LE(g["departure_mm"]["in_plane"].get<double>(), g["tolerance_mm"]["in_plane"].get<double>()) << g.dump();
+    EXPECT_GT(g["departure_mm"]["in_plane"].get<double>(), 0.01) << g.dump();
+
+    const auto text = run("dicom info " + dir.string());
+    EXPECT_EQ(text.code, 0);
+    EXPECT_EQ(text.out.find("(resampled)"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("dims 64x64x20"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("fitted to the positions"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("original voxels, not resampled"), std::string::npos) << text.out;
+    fs::remove_all(dir);
 }
 
 TEST(DicomCli, BadInputExitsTwo) {

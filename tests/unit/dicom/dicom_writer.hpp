@@ -33,13 +33,17 @@ struct SliceSpec {
     std::string series_uid = "1.2.826.0.1.3680043.2.1125.99.1";
     std::string study_uid = "1.2.826.0.1.3680043.2.1125.99.0";
     double thickness = 1.0;
+    // How ImagePositionPatient is written: a printf format for each value, or, if `position_text` is set,
+    // that text as is (for malformed values).
+    std::string position_format = "%.10g";
+    std::string position_text;
 };
 
-inline std::string fmtNumbers(std::initializer_list<double> v) {
+inline std::string fmtNumbers(std::initializer_list<double> v, const char* format = "%.10g") {
     std::string s;
     char b[64];
     for (double x : v) {
-        std::snprintf(b, sizeof b, "%.10g", x);
+        std::snprintf(b, sizeof b, format, x);
         s += (s.empty() ? "" : "\\") + std::string(b);
     }
     return s;
@@ -85,7 +89,10 @@ inline void writeSlice(const std::filesystem::path& file, const SliceSpec& s, co
     DcmFileFormat ff;
     DcmDataset* ds = ff.getDataset();
     putCommon(ds, s, UID_CTImageStorage);
-    ds->putAndInsertString(DCM_ImagePositionPatient, fmtNumbers({s.position.x(), s.position.y(), s.position.z()}).c_str());
+    const std::string ipp = !s.position_text.empty()
+                                ? s.position_text
+                                : fmtNumbers({s.position.x(), s.position.y(), s.position.z()}, s.position_format.c_str());
+    ds->putAndInsertString(DCM_ImagePositionPatient, ipp.c_str());
     ds->putAndInsertString(DCM_ImageOrientationPatient,
                            fmtNumbers({s.row.x(), s.row.y(), s.row.z(), s.col.x(), s.col.y(), s.col.z()}).c_str());
     ds->putAndInsertString(DCM_PixelSpacing, fmtNumbers({s.row_spacing, s.col_spacing}).c_str());

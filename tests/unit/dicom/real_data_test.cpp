@@ -111,6 +111,17 @@ TEST(DicomRealData, GantryTiltHeadCt) {
     EXPECT_NEAR(s.min_slice_gap_mm, 1.08, 0.01);
     EXPECT_NEAR(s.max_slice_gap_mm, 6.99, 0.01);
     EXPECT_TRUE(s.resampled);
+    // Real tilt and real unevenness, far beyond what the stored digits allow: resampled, and the warnings
+    // say which and where.
+    EXPECT_GT(s.grid_departure_in_plane_mm, 1000 * s.grid_tolerance_in_plane_mm);
+    EXPECT_GT(s.grid_departure_normal_mm, 1000 * s.grid_tolerance_normal_mm);
+    const auto warned = [&](const std::string& what) {
+        return std::any_of(s.warnings.begin(), s.warnings.end(), [&](const std::string& w) { return w.find(what) != std::string::npos; });
+    };
+    EXPECT_TRUE(warned("gantry tilt: the slice stack is sheared by 18.50 deg")) << ::testing::PrintToString(s.warnings);
+    EXPECT_TRUE(warned("uneven slice spacing: gaps 1.08 to 7.00 mm")) << ::testing::PrintToString(s.warnings);
+    EXPECT_TRUE(warned("for gantry tilt 18.50 deg (shear removed) and uneven slice spacing 1.08-7.00 mm"))
+        << ::testing::PrintToString(s.warnings);
     double lo = 1e9, hi = -1e9;
     for (const auto& t : tags) {
         lo = std::min(lo, *std::min_element(t.hu.begin(), t.hu.end()));
@@ -163,4 +174,42 @@ TEST(DicomRealData, GantryTiltHeadCt) {
         }
         EXPECT_LT(err, 40.0);  // interpolation between slices at most
     }
+}
+
+// Real series of the pydicom test corpus (python3-pydicom): a regular CT stack keeps its own geometry and
+// voxels; the MR stacks there are localizers with one orientation per image, refused rather than forced
+// into one grid.
+TEST(DicomRealData, PydicomSeriesKeepTheirOwnGeometry) {
+    const fs::path corpus = "/usr/lib/python3/dist-packages/pydicom/data/test_files/dicomdirtests";
+    if (!fs::exists(corpus)) GTEST_SKIP() << "pydicom test corpus absent (install python3-pydicom): " << corpus;
+    const fs::path dir = corpus / "98892001" / "CT5N";
+    std::vector<TagSlice> tags;
+    for (const auto& e : fs::directory_iterator(dir)) tags.push_back(readTags(e.path()));
+    ASSERT_EQ(tags.size(), 5u);
+    const Eigen::Vector3d n = tags[0].row.cross(tags[0].col).normalized();
+    std::sort(tags.begin(), tags.end(), [&](const TagSlice& a, const TagSlice& b) { return a.ipp.dot(n) < b.ipp.dot(n); });
+    const double gap = (tags[1].ipp - tags[0].ipp).dot(n);
+
+    const auto s = trident::dicom::scanFolder(dir).at(0);
+    ASSERT_TRUE(s.refusal.empty()) << s.refusal;
+    EXPECT_FALSE(s.resampled) << ::testing::PrintToString(s.warnings);
+    EXPECT_EQ(s.dims, Eigen::Vector3i(tags[0].cols, tags[0].rows, 5));
+    EXPECT_LE(s.grid_departure_normal_mm, s.grid_tolerance_normal_mm);
+    const auto v = trident::dicom::loadSeries(dir);
+    EXPECT_EQ(v.dims, Eigen::Vector3i(tags[0].cols, tags[0].rows, 5));
+    EXPECT_NEAR(v.spacing.x(), tags[0].ps_col, 1e-12);
+    EXPECT_NEAR(v.spacing.y(), tags[0].ps_row, 1e-12);
+    EXPECT_NEAR(v.spacing.z(), gap, 1e-6);
+    EXPECT_NEAR(gap, 2.5, 1e-6);
+    EXPECT_TRUE(v.origin.isApprox(tags[0].ipp, 1e-9)) << v.origin.transpose();
+    for (std::size_t k = 0; k < tags.size(); ++k) {
+        for (std::size_t i = 0; i < tags[k].hu.size(); ++i) {
+            ASSERT_EQ(v.voxels[k * tags[k].hu.size() + i], std::lround(tags[k].hu[i])) << k << " " << i;
+        }
+    }
+
+    const auto mr = trident::dicom::scanFolder(corpus / "98892003" / "MR700").at(0);
+    EXPECT_EQ(mr.modality, "MR");
+    EXPECT_NE(mr.refusal.find("mixed orientations in one series (7 different ImageOrientationPatient)"), std::string::npos)
+        << mr.refusal;
 }

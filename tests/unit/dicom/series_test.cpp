@@ -117,7 +117,9 @@ TEST_F(DicomSeries, ObliqueRegularSeriesKeepsItsGeometry) {
     EXPECT_TRUE(v.direction.isApprox(rot, 1e-8)) << v.direction;
     ASSERT_EQ(v.voxels.size(), 16u * 12u * 6u);
     int n = 0;
-    EXPECT_LE(maxFieldError(v, n), 0.5);  // stored values are the field rounded at the voxel centres
+    // Stored values are the field rounded at the voxel centres; the grid is the one fitted to the positions
+    // as written (10 digits), within 1e-8 mm of them.
+    EXPECT_LE(maxFieldError(v, n), 0.5 + 1e-6);
     EXPECT_EQ(n, 16 * 12 * 6);
     // HU range from the field at the corners (linear: extremes at corners).
     double lo = 1e9, hi = -1e9;
@@ -282,4 +284,203 @@ TEST_F(DicomSeries, SeriesSelectionAndErrors) {
     EXPECT_EQ(j["series"][0]["dims"], nlohmann::json({16, 12, 4}));
     EXPECT_EQ(j["series"][0]["loadable"], true);
     EXPECT_EQ(j["skipped"][0]["file"], (dir_ / "notes.txt").string());
+}
+
+// Slice positions as written: jitter at the level of the stored digits is the regular grid it rounds; beyond
+// it the series is resampled, and the warning says why and where.
+namespace {
+
+// Writes `slices` as s<k>.dcm, in slice order.
+void writeNamed(const fs::path& dir, const std::vector<SliceSpec>& slices) {
+    for (std::size_t k = 0; k < slices.size(); ++k) {
+        trident::test::writeSlice(dir / ("s" + std::to_string(k) + ".dcm"), slices[k], linearField);
+    }
+}
+
+// The HU the loader must give for pixel (x, y) of a slice: its stored value, rescaled.
+double storedHu(const SliceSpec& s, int x, int y) {
+    const auto px = trident::test::slicePixels(s, linearField);
+    return static_cast<double>(static_cast<Sint16>(px[static_cast<std::size_t>(y * s.cols + x)])) * s.slope + s.intercept;
+}
+
+const std::string* findWarning(const std::vector<std::string>& w, const std::string& what) {
+    for (const auto& s : w) {
+        if (s.find(what) != std::string::npos) return &s;
+    }
+    return nullptr;
+}
+
+}  // namespace
+
+TEST_F(DicomSeries, FourSignificantDigitsReadAsTheRegularGridTheyRound) {
+    // Like the MR series: 20 oblique 256x256 slices exactly 7 mm apart along their normal, but
+    // ImagePositionPatient written to 4 significant digits ("-120.3\-130.7\-59.27"): the gaps read 6.99 to
+    // 7.01 mm and the origins drift 0.04 mm off the normal line, all within the written digits.
+    const Eigen::Matrix3d rot = Eigen::AngleAxisd(8.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    auto slices = stack(20, Eigen::Vector3d(-120.3, -131.7, -66.2), 7.0 * rot.col(2), rot);
+    for (auto& s : slices) {
+        s.rows = s.cols = 256;
+        s.row_spacing = s.col_spacing = 0.9375;
+        s.position_format = "%.4g";
+    }
+    writeNamed(dir_, slices);
+    const auto info = trident::dicom::scanFolder(dir_).at(0);
+    ASSERT_TRUE(info.refusal.empty()) << info.refusal;
+    EXPECT_FALSE(info.resampled) << ::testing::PrintToString(info.warnings);
+    EXPECT_EQ(info.dims, Eigen::Vector3i(256, 256, 20));
+    EXPECT_GT(info.max_slice_gap_mm - info.min_slice_gap_mm, 0.01);  // the gaps as written do vary
+    EXPECT_GT(info.grid_departure_in_plane_mm, 0.01);                // beyond the former fixed 0.01 mm
+    EXPECT_LE(info.grid_departure_normal_mm, info.grid_tolerance_normal_mm);
+    EXPECT_LE(info.grid_departure_in_plane_mm, info.grid_tolerance_in_plane_mm);
+    // Half a unit in the last digit: 0.05 mm for "-130.7", 0.005 mm for "-59.27"; along the normal
+    // (0, -0.139, 0.990) and the column (0, 0.990, 0.139) direction.
+    EXPECT_NEAR(info.grid_tolerance_normal_mm, 0.05 * std::sin(8 * M_PI / 180) + 0.005 * std::cos(8 * M_PI / 180), 1e-3);
+    EXPECT_NEAR(info.grid_tolerance_in_plane_mm, 0.05 * std::cos(8 * M_PI / 180) + 0.005 * std::sin(8 * M_PI / 180), 1e-3);
+    const std::string* note = findWarning(info.warnings, "regular grid within their stored precision");
+    ASSERT_NE(note, nullptr) << ::testing::PrintToString(info.warnings);
+    EXPECT_NE(note->find("fitted"), std::string::npos) << *note;
+    EXPECT_FALSE(hasWarning(info.warnings, "gantry tilt"));
+
+    const auto v = trident::dicom::loadSeries(dir_);
+    EXPECT_EQ(v.dims, Eigen::Vector3i(256, 256, 20));
+    EXPECT_NEAR(v.spacing.x(), 0.9375, 1e-12);
+    EXPECT_NEAR(v.spacing.y(), 0.9375, 1e-12);
+    EXPECT_NEAR(v.spacing.z(), 7.0, 2 * info.grid_tolerance_normal_mm / 19);
+    EXPECT_TRUE(v.direction.isApprox(rot, 1e-5)) << v.direction;
+    EXPECT_LT((v.origin - slices[0].position).norm(), 0.1);
+    // Original voxels: every slice's pixels, unchanged.
+    for (int k : {0, 7, 19}) {
+        for (auto [x, y] : {std::pair{0, 0}, std::pair{255, 0}, std::pair{17, 200}, std::pair{255, 255}}) {
+            EXPECT_EQ(at(v, x, y, k), storedHu(slices[static_cast<std::size_t>(k)], x, y)) << k << " " << x << " " << y;
+        }
+    }
+}
+
+TEST_F(DicomSeries, JitterOfOneLastDigitIsRegularTwoIsUneven) {
+    // Axial slices 7 mm apart, positions to 4 decimals: each is uncertain by 0.00005 mm (plus float32
+    // rounding, 73 mm * 2^-24 = 0.000004 mm). Slice 4 written one last digit high: the regular grid through
+    // the others lies within 0.00005 mm of every position. Two digits high: no regular grid does.
+    for (const double jitter : {1e-4, 2e-4}) {
+        SCOPED_TRACE(jitter);
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+        auto slices = stack(10, Eigen::Vector3d(-5, 3, 10), Eigen::Vector3d(0, 0, 7.0));
+        for (auto& s : slices) s.position_format = "%.4f";
+        slices[4].position.z() += jitter;
+        writeNamed(dir_, slices);
+        const auto info = trident::dicom::scanFolder(dir_).at(0);
+        ASSERT_TRUE(info.refusal.empty()) << info.refusal;
+        EXPECT_NEAR(info.grid_tolerance_normal_mm, 0.5e-4 + 73 * std::pow(2.0, -24), 1e-7);
+        EXPECT_NEAR(info.grid_departure_normal_mm, jitter / 2, 1e-9);
+        if (jitter < 1.5e-4) {
+            EXPECT_FALSE(info.resampled) << ::testing::PrintToString(info.warnings);
+            EXPECT_FALSE(hasWarning(info.warnings, "uneven"));
+            const auto v = trident::dicom::loadSeries(dir_);
+            EXPECT_EQ(v.dims, Eigen::Vector3i(16, 12, 10));
+            EXPECT_NEAR(v.spacing.z(), 7.0, 1e-4);
+            for (int k = 0; k < 10; ++k) EXPECT_EQ(at(v, 5, 6, k), storedHu(slices[static_cast<std::size_t>(k)], 5, 6));
+        } else {
+            EXPECT_TRUE(info.resampled);
+            const std::string* w = findWarning(info.warnings, "uneven slice spacing");
+            ASSERT_NE(w, nullptr) << ::testing::PrintToString(info.warnings);
+            EXPECT_NE(w->find("farthest s4.dcm"), std::string::npos) << *w;
+            EXPECT_NE(w->find("largest between s3.dcm and s4.dcm"), std::string::npos) << *w;
+            EXPECT_NE(w->find("beyond the 5.4e-05 mm"), std::string::npos) << *w;
+            EXPECT_TRUE(hasWarning(info.warnings, "resampled onto a regular grid (16x12x10, slice spacing 7.000 mm along "
+                                                  "the slice normal) for uneven slice spacing 6.9998-7.0002 mm"))
+                << ::testing::PrintToString(info.warnings);
+        }
+    }
+}
+
+TEST_F(DicomSeries, OffsetOfOneLastDigitInPlaneIsNoTiltTwoIs) {
+    for (const double jitter : {1e-4, 2e-4}) {
+        SCOPED_TRACE(jitter);
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+        auto slices = stack(10, Eigen::Vector3d(-5, 3, 10), Eigen::Vector3d(0, 0, 7.0));
+        for (auto& s : slices) s.position_format = "%.4f";
+        slices[6].position.x() += jitter;
+        writeNamed(dir_, slices);
+        const auto info = trident::dicom::scanFolder(dir_).at(0);
+        ASSERT_TRUE(info.refusal.empty()) << info.refusal;
+        EXPECT_NEAR(info.grid_departure_in_plane_mm, jitter / 2, 1e-9);
+        EXPECT_EQ(info.resampled, jitter > 1.5e-4) << ::testing::PrintToString(info.warnings);
+        EXPECT_EQ(hasWarning(info.warnings, "gantry tilt"), jitter > 1.5e-4) << ::testing::PrintToString(info.warnings);
+        EXPECT_FALSE(hasWarning(info.warnings, "uneven"));
+        if (info.resampled) {
+            // Only the in-plane placement is resampled: the grid planes are the slices, 7 mm apart.
+            const auto v = trident::dicom::loadSeries(dir_);
+            EXPECT_EQ(v.dims.z(), 10);
+            EXPECT_NEAR(v.spacing.z(), 7.0, 1e-9);
+        }
+    }
+}
+
+TEST_F(DicomSeries, TrailingZerosDroppedByTheWriterDoNotWidenTheTolerance) {
+    // A %g-style writer drops trailing zeros: "2.5" next to "-19.87654321" means 2.500000000, not 2.5 +- 0.05.
+    // So "7.54" where 7.5 belongs is 0.04 mm off, far beyond the writer's precision: resampled. Without the
+    // x values' digits, the writer's precision is unknown beyond the digits of 7.54 itself.
+    auto slices = stack(6, Eigen::Vector3d(-19.87654321, 4.5, 0), Eigen::Vector3d(0, 0, 2.5));
+    slices[3].position.z() = 7.54;
+    writeNamed(dir_, slices);
+    const auto info = trident::dicom::scanFolder(dir_).at(0);
+    EXPECT_TRUE(info.resampled) << ::testing::PrintToString(info.warnings);
+    EXPECT_LT(info.grid_tolerance_normal_mm, 1e-6);
+    EXPECT_TRUE(hasWarning(info.warnings, "farthest s3.dcm")) << ::testing::PrintToString(info.warnings);
+}
+
+TEST_F(DicomSeries, MalformedPositionIsRefusedNamingFileAndField) {
+    for (const auto& [text, why] : {std::pair<std::string, std::string>{"1.5\\abc\\3", "value 2 of 3 is not a decimal number"},
+                                    {"1.5\\2", "has 2 value(s), 3 expected"},
+                                    {"1.5\\2\\3.4.5", "value 3 of 3 is not a decimal number"},
+                                    {"1.5\\2\\nan", "value 3 of 3 is not a decimal number"}}) {
+        SCOPED_TRACE(text);
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+        auto slices = stack(3, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 2.0));
+        slices[1].position_text = text;
+        writeNamed(dir_, slices);
+        const auto info = trident::dicom::scanFolder(dir_).at(0);
+        EXPECT_NE(info.refusal.find((dir_ / "s1.dcm").string()), std::string::npos) << info.refusal;
+        EXPECT_NE(info.refusal.find("ImagePositionPatient (0020,0032) " + why), std::string::npos) << info.refusal;
+        try {
+            (void)trident::dicom::loadSeries(dir_);
+            FAIL() << "loaded a series with ImagePositionPatient " << text;
+        } catch (const trident::ConfigError& e) {
+            EXPECT_NE(std::string(e.what()).find("s1.dcm: ImagePositionPatient"), std::string::npos) << e.what();
+        }
+    }
+}
+
+TEST_F(DicomSeries, SlicesNotParallelWithinTheirDigitsAreReported) {
+    // One slice turned by 0.03 deg: the same orientation group (IOP within 1e-3), but 10 digits say it is
+    // turned; the volume keeps the first slice's orientation and the warning says how far that moves pixels.
+    auto slices = stack(4, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 2.0));
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(5e-4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    slices[2].row = turn * slices[2].row;
+    slices[2].col = turn * slices[2].col;
+    writeNamed(dir_, slices);
+    const auto info = trident::dicom::scanFolder(dir_).at(0);
+    ASSERT_TRUE(info.refusal.empty()) << info.refusal;
+    const std::string* w = findWarning(info.warnings, "slices not parallel within their stored precision");
+    ASSERT_NE(w, nullptr) << ::testing::PrintToString(info.warnings);
+    EXPECT_NE(w->find("of s2.dcm differs from that of s0.dcm by 0.029 deg"), std::string::npos) << *w;
+    EXPECT_NE(w->find("by up to 0.0068 mm"), std::string::npos) << *w;  // 5e-4 * |(15 * 0.8, 11 * 0.6)| mm
+}
+
+TEST_F(DicomSeries, NoSliceMovesByMoreThanATenthOfAVoxelWithoutResampling) {
+    // A 0.2 mm stack written "0", "0.2", "0.4", "1" (one significant digit: "1" may be anything from 0.5 to
+    // 1.5), so slice 3 at 0.7 instead of 0.6 would pass as rounding. A tenth of the gap (0.02 mm) is the most
+    // the grid may move it.
+    auto slices = stack(6, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 0.2));
+    slices[3].position.z() = 0.7;
+    writeNamed(dir_, slices);
+    const auto info = trident::dicom::scanFolder(dir_).at(0);
+    EXPECT_TRUE(info.resampled) << ::testing::PrintToString(info.warnings);
+    EXPECT_NEAR(info.grid_tolerance_normal_mm, 0.02, 1e-12);
+    EXPECT_NEAR(info.grid_departure_normal_mm, 0.05, 1e-9);
+    EXPECT_TRUE(hasWarning(info.warnings, "farthest s3.dcm), beyond the 0.020 mm allowed (a tenth of the median gap; "
+                                          "the stored digits alone would allow 0.500 mm)"))
+        << ::testing::PrintToString(info.warnings);
 }
