@@ -5,7 +5,7 @@ add_executable(trident src/main.cpp src/plugins_command.cpp src/run_command.cpp 
 target_link_libraries(trident PRIVATE trident_kernel trident_config trident_tracking trident_frame_io
     trident_image_simulation trident_triangulation trident_detection_opencv trident_instrument_calibration
     trident_dicom trident_phantom trident_registration trident_planning trident_deviation trident_report_render trident_camera_calibration
-    trident_navigation trident_experiment trident_igt CLI11::CLI11 spdlog::spdlog Threads::Threads)
+    trident_navigation trident_navigation_engine trident_experiment trident_igt CLI11::CLI11 spdlog::spdlog Threads::Threads)
 target_compile_definitions(trident PRIVATE TRIDENT_VERSION="${PROJECT_VERSION}")
 trident_own_target(trident)
 install(TARGETS trident RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

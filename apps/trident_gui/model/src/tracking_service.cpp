@@ -23,6 +23,12 @@ const ToolPose* usablePose(const TrackingFrame& f, const std::string& name) {
     return nullptr;
 }
 
+navigation_engine::EngineOptions engineOptions(const kernel::SiteConfig& site) {
+    auto o = navigation_engine::EngineOptions::forSite(site);
+    o.frame_timeout = std::chrono::milliseconds(50);  // a stop or reconnect waits at most this
+    return o;
+}
+
 }  // namespace
 
 const ToolState* TrackingSnapshot::tool(const std::string& name) const {
@@ -33,7 +39,7 @@ const ToolState* TrackingSnapshot::tool(const std::string& name) const {
 }
 
 TrackingService::TrackingService(kernel::SiteConfig site)
-    : stale_after_ms_(site.safety.stale_after_ms), session_(std::move(site)) {
+    : stale_after_ms_(site.safety.stale_after_ms), session_(std::move(site)), engine_(session_, engineOptions(session_.site())) {
     subscription_ = session_.events().subscribe([this](const kernel::Event& e) {
         std::lock_guard lock(events_mutex_);
         events_.push_back({next_seq_++, e});
@@ -64,6 +70,7 @@ TrackingService::TrackingService(kernel::SiteConfig site)
         }
     }
     session_.announcePlugins();
+    engine_.setFrameObserver([this](const TrackingFrame& f, const navigation::NavigationFrame* nav) { onFrame(f, nav); });
 }
 
 TrackingService::~TrackingService() {
@@ -72,123 +79,60 @@ TrackingService::~TrackingService() {
 }
 
 bool TrackingService::start() {
-    stop();
-    auto opened = session_.openTracker();
-    if (!opened.tracker) {
-        std::lock_guard lock(mutex_);
-        error_ = opened.error;
-        return false;
-    }
-    try {
-        opened.tracker->start();
-    } catch (const std::exception& e) {
-        std::lock_guard lock(mutex_);
-        error_ = "tracker '" + session_.site().tracker->plugin + "' failed to start: " + e.what();
-        session_.events().publish({"alarm", "tracker", kernel::Severity::Alarm, error_, now()});
-        return false;
-    }
-    {
-        std::lock_guard lock(mutex_);
-        error_.clear();
-        nominal_rate_hz_ = opened.tracker->nominalRateHz();
-        monitor_ = std::make_unique<kernel::TrackingMonitor>(session_.events(), 1.0, stale_after_ms_ / 1000.0);
-        last_frame_.reset();
-        nav_frame_.reset();
-        processed_ = 0;
-        started_ = SteadyClock::now();
-    }
-    stop_ = false;
-    running_ = true;
-    thread_ = std::thread([this, tracker = std::move(opened.tracker)]() mutable { run(std::move(tracker)); });
-    return true;
+    const auto r = engine_.start();
+    start_error_ = r.error;
+    return r.tracker_started;
 }
 
-void TrackingService::stop() {
-    stop_ = true;
-    if (thread_.joinable()) thread_.join();
-    running_ = false;
-}
+void TrackingService::stop() { engine_.stop(); }
 
 std::string TrackingService::lastError() const {
-    std::lock_guard lock(mutex_);
-    return error_;
+    const auto snap = engine_.snapshot();
+    return snap->tracker_error.empty() ? start_error_ : snap->tracker_error;
 }
 
-void TrackingService::run(std::shared_ptr<TrackerDevice> tracker) {
-    std::string failure;
-    while (!stop_) {
-        std::optional<TrackingFrame> frame;
-        try {
-            frame = tracker->nextFrame(std::chrono::milliseconds(50));
-        } catch (const std::exception& e) {
-            failure = std::string("tracker disconnected: ") + e.what();
-            break;
-        }
-        if (!frame) {
-            std::lock_guard lock(mutex_);
-            monitor_->publishStale(SteadyClock::now());
-            continue;
-        }
-        const auto processed = SteadyClock::now();
-        std::lock_guard lock(mutex_);
-        monitor_->observe(*frame);
-        if (navigator_) {
-            nav_frame_ = navigator_->update(*frame, processed);
-            if (nav_frame_->state != navigation::GuidanceState::INVALID && nav_frame_->guidance &&
-                path_.size() < kMaxPathPoints) {
-                const auto& g = *nav_frame_->guidance;
-                if (g.depth_mm >= -0.25 && g.lateral_mm <= 3.0) path_.push_back(g.tip_mm);
+// On the engine thread, for every frame: the drilled path while navigating, the instrument's poses while
+// recording.
+void TrackingService::onFrame(const TrackingFrame& frame, const navigation::NavigationFrame* nav) {
+    std::lock_guard lock(mutex_);
+    if (nav && nav->state != navigation::GuidanceState::INVALID && nav->guidance && path_.size() < kMaxPathPoints) {
+        const auto& g = *nav->guidance;
+        if (g.depth_mm >= -0.25 && g.lateral_mm <= 3.0) path_.push_back(g.tip_mm);
+    }
+    if (recording_ && recording_data_.instrument_poses.size() < kMaxRecorded) {
+        ++recording_data_.frames;
+        if (const auto* hp = usablePose(frame, instrument_tool_)) {
+            recording_data_.instrument_poses.push_back(hp->pose->matrix());
+            if (const auto* ref = usablePose(frame, reference_tool_)) {
+                recording_data_.instrument_in_reference.push_back(
+                    Eigen::Isometry3d(ref->pose->matrix().inverse() * hp->pose->matrix()));
             }
         }
-        if (recording_ && recording_data_.instrument_poses.size() < kMaxRecorded) {
-            ++recording_data_.frames;
-            if (const auto* hp = usablePose(*frame, instrument_tool_)) {
-                recording_data_.instrument_poses.push_back(hp->pose->matrix());
-                if (const auto* ref = usablePose(*frame, reference_tool_)) {
-                    recording_data_.instrument_in_reference.push_back(
-                        Eigen::Isometry3d(ref->pose->matrix().inverse() * hp->pose->matrix()));
-                }
-            }
-        }
-        last_frame_ = std::move(frame);
-        last_processed_ = processed;
-        ++processed_;
     }
-    try {
-        tracker->stop();
-    } catch (const std::exception& e) {
-        spdlog::warn("tracker stop failed: {}", e.what());
-    }
-    if (!failure.empty()) {
-        {
-            std::lock_guard lock(mutex_);
-            error_ = failure;
-        }
-        session_.events().publish({"alarm", "tracker", kernel::Severity::Alarm, failure, now()});
-    }
-    running_ = false;
 }
 
 TrackingSnapshot TrackingService::snapshot() const { return snapshot(SteadyClock::now()); }
 
 TrackingSnapshot TrackingService::snapshot(SteadyClock::time_point at) const {
+    const auto e = engine_.snapshot();
     TrackingSnapshot s;
     s.taken = at;
-    s.running = running_.load();
-    std::lock_guard lock(mutex_);
-    s.error = error_;
-    s.nominal_rate_hz = nominal_rate_hz_;
-    if (!monitor_) return s;
-    s.frames = monitor_->frames();
-    s.frame_rate_hz = s.running ? monitor_->frameRateHz(at) : 0.0;
-    s.cameras = monitor_->cameras();
-    if (last_frame_) {
-        s.last_frame_age_ms = msBetween(last_frame_->timestamp.time, at);
-        s.latency_ms = msBetween(last_frame_->timestamp.time, last_processed_);
-        s.frame_time = last_frame_->timestamp.time;
-        s.frame_index = last_frame_->timestamp.frame_index;
+    s.running = e->running;
+    s.error = e->tracker_error.empty() && !e->running ? start_error_ : e->tracker_error;
+    s.nominal_rate_hz = e->nominal_rate_hz;
+    s.sinks = e->sinks;
+    const auto& monitor = *e->monitor;
+    s.frames = monitor.frames();
+    s.frame_rate_hz = s.running ? monitor.frameRateHz(at) : 0.0;
+    s.cameras = monitor.cameras();
+    const auto& last = e->frame;
+    if (last) {
+        s.last_frame_age_ms = msBetween(last->timestamp.time, at);
+        s.latency_ms = msBetween(last->timestamp.time, e->frame_processed);
+        s.frame_time = last->timestamp.time;
+        s.frame_index = last->timestamp.frame_index;
     }
-    const auto summaries = monitor_->tools(at);
+    const auto summaries = monitor.tools(at);
     for (const auto& def : session_.site().tools) {
         ToolState t;
         t.name = def.name;
@@ -200,8 +144,8 @@ TrackingSnapshot TrackingService::snapshot(SteadyClock::time_point at) const {
             if (it->second.pose && isUsable(t.status)) t.pose = it->second.pose->matrix();
             t.fre_mm = it->second.fre_mm;
         }
-        if (last_frame_ && s.running) {
-            for (const auto& p : last_frame_->tools) {
+        if (last && s.running) {
+            for (const auto& p : last->tools) {
                 if (p.name == def.name) t.cameras_used = p.cameras_used;
             }
         }
@@ -211,28 +155,26 @@ TrackingSnapshot TrackingService::snapshot(SteadyClock::time_point at) const {
     if (!s.running) {
         for (auto& [name, status] : s.cameras) status = CameraStatus::MISSING;
     }
-    if (navigator_ && nav_frame_) {
-        s.navigation = nav_frame_;
-        const double age = msBetween(nav_frame_->timestamp.time, at);
-        if (!s.running || age > stale_after_ms_) {
-            s.navigation->state = navigation::GuidanceState::INVALID;
-            s.navigation->reason = s.running ? "stale: the last frame is " + std::to_string(static_cast<int>(age)) +
-                                                   " ms old"
-                                             : "tracker not running";
-        }
-    }
+    // No guidance before the navigator's first frame; after it, the engine's one stale rule.
+    if (e->navigation) s.navigation = e->guidanceAt(at);
     return s;
 }
 
-void TrackingService::setNavigator(std::unique_ptr<navigation::Navigator> navigator) {
-    std::lock_guard lock(mutex_);
-    navigator_ = std::move(navigator);
-    nav_frame_.reset();
+void TrackingService::setNavigator(std::unique_ptr<navigation::Navigator> navigator,
+                                   const std::filesystem::path& session_log) {
+    const bool navigating = navigator != nullptr;
+    engine_.setNavigation(std::move(navigator), session_log);
+    if (navigating) {
+        std::lock_guard lock(mutex_);
+        session_log_ = session_log;
+    }
 }
 
-bool TrackingService::navigating() const {
+bool TrackingService::navigating() const { return engine_.navigating(); }
+
+std::filesystem::path TrackingService::sessionLog() const {
     std::lock_guard lock(mutex_);
-    return navigator_ != nullptr;
+    return session_log_;
 }
 
 std::vector<Eigen::Vector3d> TrackingService::drilledPath() const {
@@ -271,10 +213,6 @@ std::vector<TrackingService::LoggedEvent> TrackingService::eventsSince(std::uint
     return out;
 }
 
-double TrackingService::processedRateHz() const {
-    std::lock_guard lock(mutex_);
-    const double s = std::chrono::duration<double>(SteadyClock::now() - started_).count();
-    return s > 0 ? static_cast<double>(processed_) / s : 0.0;
-}
+double TrackingService::processedRateHz() const { return engine_.snapshot()->processedRateHz(SteadyClock::now()); }
 
 }  // namespace trident::gui

@@ -1,24 +1,24 @@
 #pragma once
-// The tracking side of the clinical app, free of Qt: the site's session and tracker, a thread that pulls
-// every frame at the tracker's full rate through the TrackingMonitor and (while navigating) the
-// Navigator, and snapshots the display takes by timer. The display never blocks the thread: it only
-// copies the latest state under a short lock. A snapshot is dated when it is taken, so tool poses
-// older than the staleness limit come out STALE and guidance over a stale frame comes out INVALID.
+// The tracking side of the clinical app, free of Qt: a view of the navigation engine
+// (core/navigation_engine) over the site's session. The engine's thread pulls every frame at the
+// tracker's full rate through the monitor, the navigator (while navigating, with the case's session log),
+// and every sink of the site (OpenIGTLink streaming, PLUS recording); the display takes snapshots by
+// timer without blocking it. A snapshot is dated when it is taken, so tool poses older than the
+// staleness limit come out STALE and guidance over a stale frame comes out INVALID.
 #include <Eigen/Geometry>
-#include <atomic>
 #include <cstdint>
 #include <deque>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "trident/kernel/session.hpp"
-#include "trident/kernel/tracking_monitor.hpp"
 #include "trident/navigation/navigator.hpp"
+#include "trident/navigation_engine/engine.hpp"
 
 namespace trident::gui {
 
@@ -44,8 +44,10 @@ struct TrackingSnapshot {
     std::uint64_t frame_index = 0;
     std::map<std::string, CameraStatus> cameras;
     std::vector<ToolState> tools;      // in the site's tool order (never a live pose while not running)
-    // Latest guidance while navigating; INVALID with reason "stale" when the frame is too old now.
+    // Latest guidance while navigating; INVALID with the engine's reason when the frame is too old now or
+    // the tracker is down (navigation_engine::Snapshot::guidanceAt).
     std::optional<navigation::NavigationFrame> navigation;
+    std::vector<navigation_engine::SinkState> sinks;  // the site's sinks (streaming, recording)
 
     const ToolState* tool(const std::string& name) const;
 };
@@ -73,17 +75,22 @@ public:
     std::string referenceTool() const { return reference_tool_; }
 
     // Opens the site's tracker and starts the thread; false with lastError() on failure (the app keeps
-    // running and says why). Restarting after a disconnect reopens the tracker.
+    // running and says why). The first start also opens the site's sinks, which stay open until the
+    // service is destroyed. Restarting after a disconnect reopens the tracker.
     bool start();
     void stop();
-    bool running() const { return running_.load(); }
+    bool running() const { return engine_.running(); }
     std::string lastError() const;
 
     TrackingSnapshot snapshot() const;
     TrackingSnapshot snapshot(SteadyClock::time_point now) const;
 
     // Guidance from the next frame on (null: stop navigating). Drilled-path points are collected while set.
-    void setNavigator(std::unique_ptr<navigation::Navigator> navigator);
+    // With `session_log`, every navigated frame is written there (`trident replay` reproduces it); throws
+    // ConfigError when it cannot be created.
+    void setNavigator(std::unique_ptr<navigation::Navigator> navigator, const std::filesystem::path& session_log = {});
+    // The session log of the current (or, after setNavigator(nullptr), the last) navigation; empty if none.
+    std::filesystem::path sessionLog() const;
     bool navigating() const;
     // Tip positions (image frame) while the tip was at or past the planned entry (depth >= -0.25 mm) and
     // within 3 mm of the planned axis, with valid or degraded guidance: the drilled path.
@@ -106,32 +113,25 @@ public:
     double processedRateHz() const;
 
 private:
-    void run(std::shared_ptr<TrackerDevice> tracker);
+    void onFrame(const TrackingFrame& frame, const navigation::NavigationFrame* nav);
 
     double stale_after_ms_;  // before session_: read from the site before the session takes it
     kernel::Session session_;
     std::string instrument_tool_ = "handpiece", reference_tool_ = "reference";
-    std::unique_ptr<kernel::TrackingMonitor> monitor_;
-    std::thread thread_;
-    std::atomic<bool> running_{false}, stop_{false};
+    std::string start_error_;  // why the last start() failed (the engine's snapshot says why it stopped)
 
-    mutable std::mutex mutex_;  // everything below
-    std::string error_;
-    double nominal_rate_hz_ = 0.0;
-    std::optional<TrackingFrame> last_frame_;
-    SteadyClock::time_point last_processed_{};
-    SteadyClock::time_point started_{};
-    std::uint64_t processed_ = 0;
-    std::unique_ptr<navigation::Navigator> navigator_;
-    std::optional<navigation::NavigationFrame> nav_frame_;
+    mutable std::mutex mutex_;  // what the engine's frame observer collects
     std::vector<Eigen::Vector3d> path_;
     bool recording_ = false;
     Recording recording_data_;
+    std::filesystem::path session_log_;
 
     mutable std::mutex events_mutex_;
     std::deque<LoggedEvent> events_;
     std::uint64_t next_seq_ = 1;
     int subscription_ = 0;
+
+    navigation_engine::NavigationEngine engine_;  // last: stopped before anything above goes
 };
 
 }  // namespace trident::gui
