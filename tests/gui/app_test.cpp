@@ -6,6 +6,8 @@
 // disconnects mid-navigation raises the alarm (and its sound) and Reconnect restores tracking.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
@@ -319,6 +321,21 @@ TEST(GuiApp, WalkEveryWorkflowStepWithTheSimulatedOperator) {
     collect(3);
     for (int r = 0; r < 8; ++r) EXPECT_NE(table->item(r, 2)->text().toStdString(), "—") << r;
     EXPECT_TRUE(child<QLabel>(*w, "registrationQuality")->text().contains("FRE"));
+    // Verify at a landmark not used (the planned entry on the crest), touched by the QA hand.
+    const Eigen::Vector3d landmark = model->plan()->entry_mm;
+    for (int i = 0; i < 3; ++i) {
+        child<QDoubleSpinBox>(*w, std::array{"landmarkX", "landmarkY", "landmarkZ"}[static_cast<std::size_t>(i)])
+            ->setValue(landmark(i));
+    }
+    click(*w, "qaTouchLandmark");
+    settle(120);
+    click(*w, "verifyLandmarkButton");
+    WAIT_TRUE(!child<QLabel>(*w, "verificationLabel")->text().isEmpty(), 10000);
+    const QString verified = child<QLabel>(*w, "verificationLabel")->text();
+    EXPECT_TRUE(verified.contains("mm from where the registration puts it")) << verified.toStdString();
+    EXPECT_FALSE(verified.contains("ALARM")) << verified.toStdString();
+    ASSERT_EQ(model->registration().checks.size(), 1u);
+    EXPECT_LT(model->registration().checks[0].distance_mm, 0.4);
     shot(*w, "04_register");
     click(*w, "acceptRegistrationButton");
     EXPECT_TRUE(model->workflow().done(Step::REGISTER));

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -260,20 +261,44 @@ TEST(CaseModel, TheWholeCaseMatchesTheSimulatedTruthAndReopens) {
         }
         ASSERT_TRUE(model.registration().result.has_value());
         EXPECT_LT(model.registration().result->fre_rms_mm, 0.3);
-        // Redo F3 from 2 mm off: its FRE grows; redo it right: it shrinks again.
-        qa->touch(img.truth->fiducials_mm[2], 2.0, 77);
-        waitFrames(tracking, 3);
-        tracking.startRecording();
-        waitFrames(tracking, 10);
-        model.touchFiducial(2, tracking.stopRecording().instrument_in_reference);
-        const double bad = model.registration().fre_mm[2];
-        EXPECT_GT(bad, 0.5);
-        qa->touch(img.truth->fiducials_mm[2], 0.05, 3);
-        waitFrames(tracking, 3);
-        tracking.startRecording();
-        waitFrames(tracking, 10);
-        model.touchFiducial(2, tracking.stopRecording().instrument_in_reference);
+        // Redo F3 from 2 mm off: it is excluded as an outlier and offered for a re-touch, the registration
+        // comes from the other 7; redo it right: it is used again.
+        const auto touchAt = [&](const Eigen::Vector3d& at, double off_mm, unsigned seed) {
+            qa->touch(at, off_mm, seed);
+            waitFrames(tracking, 3);
+            tracking.startRecording();
+            waitFrames(tracking, 10);
+            return tracking.stopRecording().instrument_in_reference;
+        };
+        model.touchFiducial(2, touchAt(img.truth->fiducials_mm[2], 2.0, 77));
+        ASSERT_TRUE(model.registration().result.has_value()) << model.registration().refusal;
+        EXPECT_TRUE(std::isnan(model.registration().fre_mm[2]));
+        EXPECT_EQ(model.registration().result->used.size(), 7u);
+        EXPECT_EQ(model.registration().retouch, (std::vector<std::size_t>{2}));
+        model.touchFiducial(2, touchAt(img.truth->fiducials_mm[2], 0.05, 3));
         EXPECT_LT(model.registration().fre_mm[2], 0.3);
+        EXPECT_TRUE(model.registration().retouch.empty());
+        // The site's limits: beyond them there is no registration, the refusal says why, and it cannot be
+        // accepted.
+        model.setRegistrationLimits({0.01, 0.02, 1.0});
+        EXPECT_FALSE(model.registration().result.has_value());
+        EXPECT_NE(model.registration().refusal.find("registration.max_fre_mm 0.01"), std::string::npos)
+            << model.registration().refusal;
+        EXPECT_FALSE(model.registration().retouch.empty());
+        EXPECT_THROW(model.completeRegistration(), navigation::WorkflowRefused);
+        model.setRegistrationLimits({});
+        ASSERT_TRUE(model.registration().result.has_value());
+        // Verification at a landmark not used (the 46 crest): 0.05 mm off passes; 2 mm off raises the
+        // alarm and blocks accepting until it is touched again within the limit.
+        const Eigen::Vector3d crest = img.truth->site46_crest_mm;
+        const auto& ok = model.verifyLandmark(crest, touchAt(crest, 0.05, 5));
+        EXPECT_FALSE(ok.alarm);
+        EXPECT_LT(ok.distance_mm, 0.4);
+        const auto& off = model.verifyLandmark(crest, touchAt(crest, 2.0, 6));
+        EXPECT_TRUE(off.alarm);
+        EXPECT_NEAR(off.distance_mm, 2.0, 0.4);
+        EXPECT_THROW(model.completeRegistration(), navigation::WorkflowRefused);
+        EXPECT_FALSE(model.verifyLandmark(crest, touchAt(crest, 0.05, 7)).alarm);
         // The registration recovers the QA mounting of the jaw on the template (image -> reference).
         const Eigen::Isometry3d ref_to_image(model.referenceToImage()->matrix());
         const Eigen::Isometry3d err = ref_to_image * qa->imageToReference();

@@ -30,6 +30,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <spdlog/spdlog.h>
 
 #include "trident/instrument_calibration/refusal.hpp"
 #include "trident/phantom/phantom.hpp"
@@ -100,6 +101,8 @@ struct MainWindow::Pages {
     // Register
     QTableWidget* fiducials = nullptr;
     QLabel* registration = nullptr;
+    std::array<QDoubleSpinBox*, 3> landmark{};  // verification landmark, image frame
+    QLabel* verification = nullptr;
     // Navigate
     QLabel* path = nullptr;
     QPushButton* nav_start = nullptr;
@@ -122,6 +125,12 @@ MainWindow::MainWindow(std::unique_ptr<TrackingService> tracking, const std::fil
     buildUi();
     try {
         case_ = std::make_unique<CaseModel>(case_dir);
+        const auto& limits = tracking_->site().registration;
+        RegistrationLimits r;
+        r.max_fre_mm = limits.max_fre_mm.value_or(r.max_fre_mm);
+        r.max_fiducial_error_mm = limits.max_fiducial_error_mm.value_or(r.max_fiducial_error_mm);
+        r.max_verification_error_mm = limits.max_verification_error_mm.value_or(r.max_verification_error_mm);
+        case_->setRegistrationLimits(r);
         const auto problems = case_->restore();
         for (const auto& p : problems) say(QString::fromStdString("could not restore " + p), true);
         if (case_->image()) onImageLoaded();
@@ -571,9 +580,34 @@ void MainWindow::buildUi() {
         P.registration->setObjectName("registrationLabel");
         P.registration->setWordWrap(true);
         v->addWidget(P.registration);
+        auto* check = new QGroupBox("Verify at a landmark not used (image mm)", page);
+        auto* cv = new QHBoxLayout(check);
+        for (int i = 0; i < 3; ++i) {
+            P.landmark[static_cast<std::size_t>(i)] = coordinate(std::array{"landmarkX", "landmarkY", "landmarkZ"}[static_cast<std::size_t>(i)], check);
+            cv->addWidget(P.landmark[static_cast<std::size_t>(i)]);
+        }
+        auto* touch_landmark = button("Touch landmark", "verifyLandmarkButton", check);
+        cv->addWidget(touch_landmark);
+        v->addWidget(check);
+        P.verification = new QLabel(page);
+        P.verification->setObjectName("verificationLabel");
+        P.verification->setWordWrap(true);
+        v->addWidget(P.verification);
         auto* accept = button("Accept registration", "acceptRegistrationButton", page);
         v->addWidget(accept);
         pages_stack_->addWidget(page);
+        connect(touch_landmark, &QPushButton::clicked, this, [this] {
+            if (!case_->registration().result) {
+                say("Register first: there is no registration to verify", true);
+                return;
+            }
+            Eigen::Vector3d at;
+            for (int i = 0; i < 3; ++i) at(i) = pages_->landmark[static_cast<std::size_t>(i)]->value();
+            tracking_->startRecording();
+            collecting_.reset();
+            verifying_ = at;
+            say("Touch the landmark and hold still…");
+        });
         connect(collect, &QPushButton::clicked, this, [this] {
             const int r = pages_->fiducials->currentRow();
             if (r < 0) {
@@ -681,6 +715,7 @@ void MainWindow::buildUi() {
         auto* pivot_short = button("Pivot short drill", "qaPivotShort", P.qa);
         auto* pivot_long = button("Pivot long drill", "qaPivotLong", P.qa);
         auto* touch = button("Touch fiducial", "qaTouch", P.qa);
+        auto* touch_landmark = button("Touch landmark", "qaTouchLandmark", P.qa);
         auto* hover = button("Hover over entry", "qaHover", P.qa);
         auto* drill = button("Drill along plan", "qaDrill", P.qa);
         auto* wander = button("Wander", "qaWander", P.qa);
@@ -696,6 +731,7 @@ void MainWindow::buildUi() {
         g->addWidget(hover, 1, 0);
         g->addWidget(wander, 1, 1);
         g->addWidget(drill, 1, 2);
+        g->addWidget(touch_landmark, 5, 0);
         g->addWidget(new QLabel("drill error: lateral", P.qa), 2, 0);
         g->addWidget(P.qa_lateral, 2, 1);
         g->addWidget(P.qa_angle, 2, 2);
@@ -737,6 +773,12 @@ void MainWindow::buildUi() {
                                     ? img.truth->fiducials_mm[static_cast<std::size_t>(r)]
                                     : img.fiducials_mm[static_cast<std::size_t>(r)];
             qa_->touch(target, 0.05, static_cast<unsigned>(r + 1));
+        });
+        connect(touch_landmark, &QPushButton::clicked, this, [this] {
+            // The simulated hand touches the verification landmark given in the register step.
+            Eigen::Vector3d at;
+            for (int i = 0; i < 3; ++i) at(i) = pages_->landmark[static_cast<std::size_t>(i)]->value();
+            qa_->touch(at, 0.05, 99);
         });
         connect(hover, &QPushButton::clicked, this, [this] {
             if (!case_->plan()) return say("QA: no plan", true);
@@ -974,14 +1016,22 @@ void MainWindow::onRegistrationChanged() {
         T.setItem(i, 2, new QTableWidgetItem(std::isnan(fre) ? "—" : fmt(fre, 3)));
     }
     view3d_->setFiducials(case_->image()->fiducials_mm, touched);
+    for (std::size_t k : reg.retouch) {
+        if (static_cast<int>(k) < T.rowCount()) T.setItem(static_cast<int>(k), 1, new QTableWidgetItem("re-touch"));
+    }
+    if (!reg.retouch.empty() && !collecting_) T.selectRow(static_cast<int>(reg.retouch.front()));
+    pages_->verification->setText(reg.checks.empty() ? "" : pages_->verification->text());
+    if (reg.checks.empty()) pages_->verification->setStyleSheet("");
     if (reg.result) {
-        QString text = QString("FRE RMS %1 mm over %2 fiducials; predicted TRE at the apex %3 mm")
+        QString text = QString("FRE RMS %1 mm over %2 of %3 fiducials (limit %4 mm); predicted TRE at the apex %5 mm")
                            .arg(fmt(reg.result->fre_rms_mm, 3))
+                           .arg(reg.result->used.size())
                            .arg(reg.result->fre_mm.size())
+                           .arg(fmt(case_->registrationLimits().max_fre_mm, 2))
                            .arg(fmt(reg.predicted_tre_mm, 3));
-        if (reg.result->outlier >= 0) text += "\nOutlier: " + QString::fromStdString(reg.result->outlier_reason);
         for (const auto& w : reg.result->warnings) text += "\nwarning: " + QString::fromStdString(w);
         pages_->registration->setText(text);
+        pages_->registration->setStyleSheet("");
         status_->setRegistration(reg.result->fre_rms_mm, reg.predicted_tre_mm);
         // The reference template's markers, now in the image frame.
         std::vector<Eigen::Vector3d> markers;
@@ -990,8 +1040,13 @@ void MainWindow::onRegistrationChanged() {
             for (const auto& m : t.markers) markers.push_back(reg.result->moving_to_fixed.matrix() * m);
         }
         view3d_->setReference(markers);
+    } else if (!reg.refusal.empty()) {
+        pages_->registration->setText("Registration refused: " + QString::fromStdString(reg.refusal));
+        pages_->registration->setStyleSheet("color: white; background: #a02020; padding: 4px;");
+        status_->setRegistration(std::nullopt, std::nullopt);
     } else {
         pages_->registration->setText("Collect at least 3 fiducials");
+        pages_->registration->setStyleSheet("");
         status_->setRegistration(std::nullopt, std::nullopt);
         view3d_->setReference({});
     }
@@ -1006,8 +1061,15 @@ void MainWindow::startNavigation() {
     }
     tracking_->clearDrilledPath();
     view3d_->setDrilledPath(std::nullopt);
-    tracking_->setNavigator(std::move(nav));
-    say("Navigating");
+    // Every navigated frame goes to the case's session log, which `trident replay` reproduces.
+    const auto log = navigation_engine::newSessionLogPath(case_->folder());
+    try {
+        tracking_->setNavigator(std::move(nav), log);
+    } catch (const std::exception& e) {
+        say(QString::fromStdString(std::string("Navigation not started: ") + e.what()), true);
+        return;
+    }
+    say(QString::fromStdString("Navigating; session log " + log.string()));
 }
 
 void MainWindow::finishNavigation() {
@@ -1018,7 +1080,7 @@ void MainWindow::finishNavigation() {
     const auto path = tracking_->drilledPath();
     tracking_->setNavigator(nullptr);
     try {
-        case_->completeNavigation(path);
+        case_->completeNavigation(path, tracking_->sessionLog());
         stepDone(Step::NAVIGATE);
     } catch (const std::exception& e) {
         say(e.what(), true);
@@ -1062,6 +1124,8 @@ void MainWindow::refresh() {
             for (const auto& a : snap.navigation->alarms) alarm = alarm || a.severity == kernel::Severity::Alarm;
         }
     }
+    // And from a verification landmark beyond the limit, until the registration is redone.
+    if (case_ && !case_->registration().checks.empty() && case_->registration().checks.back().alarm) alarm = true;
     alarm_sound_->setActive(alarm);
     const registration::PairedResult* reg =
         case_ && case_->registration().result ? &*case_->registration().result : nullptr;
@@ -1154,6 +1218,25 @@ void MainWindow::refresh() {
                 if (static_cast<int>(k) + 1 < pages_->fiducials->rowCount()) pages_->fiducials->selectRow(static_cast<int>(k) + 1);
             } catch (const std::exception& e) {
                 say(QString("Fiducial %1 not collected: %2").arg(k + 1).arg(e.what()), true);
+            }
+        }
+    }
+    if (verifying_) {
+        const auto rec = tracking_->recording();
+        if (rec.instrument_in_reference.size() >= 15 || rec.frames >= 90) {
+            const Eigen::Vector3d at = *verifying_;
+            verifying_.reset();
+            try {
+                const auto& c = case_->verifyLandmark(at, tracking_->stopRecording().instrument_in_reference);
+                const QString text = QString("Landmark (%1, %2, %3): %4 mm from where the registration puts it (limit %5 mm)")
+                                         .arg(fmt(at.x(), 1), fmt(at.y(), 1), fmt(at.z(), 1), fmt(c.distance_mm, 2),
+                                              fmt(c.limit_mm, 2));
+                spdlog::log(c.alarm ? spdlog::level::err : spdlog::level::info, "registration verification: {}", text.toStdString());
+                pages_->verification->setText(c.alarm ? "ALARM — " + text + ": do not navigate; re-touch the fiducials" : text);
+                pages_->verification->setStyleSheet(c.alarm ? "color: white; background: #a02020; padding: 4px;" : "");
+                say(c.alarm ? "Registration verification failed: " + text : "Registration verified: " + text, c.alarm);
+            } catch (const std::exception& e) {
+                say(QString("Landmark not verified: %1").arg(e.what()), true);
             }
         }
     }

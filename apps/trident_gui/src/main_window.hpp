@@ -114,6 +114,7 @@ private:
     // Collection state.
     bool pivot_recording_ = false;
     std::optional<std::size_t> collecting_;
+    std::optional<Eigen::Vector3d> verifying_;  // the landmark being touched (image frame)
     bool click_sets_apex_ = false;
 };
 

@@ -11,6 +11,7 @@
 #include "trident/planning/plan_file.hpp"
 #include "trident/registration/beads.hpp"
 #include "trident/registration/layout.hpp"
+#include "trident/registration/result_json.hpp"
 #include "trident/sdk/errors.hpp"
 
 namespace trident::gui {
@@ -253,8 +254,16 @@ void CaseModel::forgetFiducial(std::size_t k) {
     recomputeRegistration();
 }
 
+void CaseModel::setRegistrationLimits(const RegistrationLimits& limits) {
+    registration_limits_ = limits;
+    if (image_) recomputeRegistration();
+}
+
 void CaseModel::recomputeRegistration() {
     registration_.result.reset();
+    registration_.refusal.clear();
+    registration_.retouch.clear();
+    registration_.checks.clear();  // a new fit needs its own verification
     registration_.fre_mm.assign(registration_.touched_mm.size(), std::numeric_limits<double>::quiet_NaN());
     registration_.predicted_tre_mm = 0.0;
     std::vector<Eigen::Vector3d> fixed, moving;
@@ -272,14 +281,43 @@ void CaseModel::recomputeRegistration() {
     } else if (image_->truth) {
         targets = {image_->truth->site46_crest_mm};
     }
-    try {
-        auto r = registration::registerPoints(fixed, moving, targets, {}, frames::kImage, frames::kReference);
+    registration::PairedOptions options;
+    options.ordered = true;  // fiducial k is the one selected when it was touched
+    options.max_fre_mm = registration_limits_.max_fre_mm;
+    options.max_fiducial_error_mm = registration_limits_.max_fiducial_error_mm;
+    const auto showFre = [&](const registration::PairedResult& r) {
         for (std::size_t i = 0; i < index.size() && i < r.fre_mm.size(); ++i) registration_.fre_mm[index[i]] = r.fre_mm[i];
+    };
+    try {
+        auto r = registration::registerPoints(fixed, moving, targets, options, frames::kImage, frames::kReference);
+        showFre(r);
+        for (const auto& x : r.outliers) registration_.retouch.push_back(index[static_cast<std::size_t>(x.fixed_index)]);
         if (!r.predicted_tre_mm.empty()) registration_.predicted_tre_mm = r.predicted_tre_mm.back();
         registration_.result = std::move(r);
-    } catch (const std::exception&) {
-        // Degenerate point sets (collinear): no registration until more points are touched.
+    } catch (const registration::FitRefused& e) {
+        showFre(e.fit());
+        registration_.refusal = e.what();
+        for (int i : e.retouch()) registration_.retouch.push_back(index[static_cast<std::size_t>(i)]);
+    } catch (const registration::RegistrationRefused& e) {
+        registration_.refusal = e.what();  // collinear touches and the like: touch more fiducials
     }
+}
+
+const registration::LandmarkCheck& CaseModel::verifyLandmark(const Eigen::Vector3d& image_mm,
+                                                              const std::vector<Eigen::Isometry3d>& instrument_in_reference) {
+    if (!registration_.result) {
+        throw navigation::WorkflowRefused("register", registration_.refusal.empty() ? "register first" : registration_.refusal);
+    }
+    if (!instrument_) throw navigation::WorkflowRefused("register", "calibrate the instrument first");
+    if (instrument_in_reference.empty()) {
+        throw ConfigError("register", "no frame with both the instrument and the reference visible");
+    }
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (const auto& m : instrument_in_reference) sum += m * instrument_->tip_mm;
+    registration_.checks.push_back(registration::checkLandmark(registration_.result->moving_to_fixed, image_mm,
+                                                               sum / static_cast<double>(instrument_in_reference.size()),
+                                                               registration_limits_.max_verification_error_mm));
+    return registration_.checks.back();
 }
 
 std::optional<RigidTransform> CaseModel::referenceToImage() const {
@@ -288,17 +326,34 @@ std::optional<RigidTransform> CaseModel::referenceToImage() const {
 }
 
 void CaseModel::completeRegistration() {
-    if (!registration_.result) throw navigation::WorkflowRefused("register", "touch at least 3 fiducials");
+    if (!registration_.result) {
+        throw navigation::WorkflowRefused("register", registration_.refusal.empty() ? "touch at least 3 fiducials"
+                                                                                    : "refused: " + registration_.refusal);
+    }
+    if (!registration_.checks.empty() && registration_.checks.back().alarm) {
+        const auto& c = registration_.checks.back();
+        throw navigation::WorkflowRefused(
+            "register", "the verification landmark lies " + registration::formatNumber(c.distance_mm) +
+                            " mm from where the registration puts it (limit " + registration::formatNumber(c.limit_mm) +
+                            " mm): re-touch the fiducials, or touch the landmark again");
+    }
     const auto& r = *registration_.result;
     config::Json touched = config::Json::array();
     for (const auto& t : registration_.touched_mm) touched.push_back(t ? vec(*t) : config::Json());
     config::Json fre = config::Json::array();
     for (double f : registration_.fre_mm) fre.push_back(std::isnan(f) ? config::Json() : config::Json(f));
+    config::Json checks = config::Json::array();
+    for (const auto& c : registration_.checks) checks.push_back(registration::toJson(c));
     workflow_.complete(Step::REGISTER, {{"reference_to_image", matrixJson(r.moving_to_fixed.matrix().matrix())},
                                         {"touched_mm", touched},
                                         {"fre_mm", fre},
                                         {"fre_rms_mm", r.fre_rms_mm},
                                         {"predicted_tre_mm", registration_.predicted_tre_mm},
+                                        {"limits",
+                                         {{"max_fre_mm", registration_limits_.max_fre_mm},
+                                          {"max_fiducial_error_mm", registration_limits_.max_fiducial_error_mm},
+                                          {"max_verification_error_mm", registration_limits_.max_verification_error_mm}}},
+                                        {"verification", checks},
                                         {"warnings", r.warnings}});
 }
 
@@ -319,11 +374,14 @@ std::unique_ptr<navigation::Navigator> CaseModel::makeNavigator(const std::strin
                                                    navigation::PlannedAxis{plan_->entry_mm, plan_->apex_mm}, o, events);
 }
 
-void CaseModel::completeNavigation(const std::vector<Eigen::Vector3d>& drilled_path_mm) {
+void CaseModel::completeNavigation(const std::vector<Eigen::Vector3d>& drilled_path_mm,
+                                   const std::filesystem::path& session_log) {
     drilled_path_ = drilled_path_mm;
     config::Json pts = config::Json::array();
     for (const auto& p : drilled_path_) pts.push_back(vec(p));
-    workflow_.complete(Step::NAVIGATE, {{"drilled_path_mm", pts}, {"points", drilled_path_.size()}});
+    config::Json result = {{"drilled_path_mm", pts}, {"points", drilled_path_.size()}};
+    if (!session_log.empty()) result["session_log"] = session_log.string();
+    workflow_.complete(Step::NAVIGATE, result);
     verify_.reset();
 }
 
@@ -392,7 +450,10 @@ std::vector<std::string> CaseModel::restore() {
             if (!touched[k].is_null()) registration_.touched_mm[k] = vecOf(touched[k]);
         }
         recomputeRegistration();
-        if (!registration_.result) throw ConfigError("register.json", "fewer than 3 touched fiducials");
+        if (!registration_.result) {
+            throw ConfigError("register.json", registration_.refusal.empty() ? "fewer than 3 touched fiducials"
+                                                                             : "under this site's limits: " + registration_.refusal);
+        }
         (void)matrixOf(j.at("reference_to_image"));
     });
     attempt(Step::NAVIGATE, [&](const config::Json& j) {

@@ -73,9 +73,19 @@ struct AxisDrillOutcome {
 
 struct RegistrationState {
     std::vector<std::optional<Eigen::Vector3d>> touched_mm;  // per fiducial: tip in the reference frame
-    std::optional<registration::PairedResult> result;        // with >= 3 touched fiducials
-    std::vector<double> fre_mm;                              // per fiducial (NaN: not touched)
+    std::optional<registration::PairedResult> result;        // a fit within the site's limits, else none
+    std::vector<double> fre_mm;                              // per fiducial (NaN: not touched or not used)
     double predicted_tre_mm = 0.0;                           // at the planned apex (entry when no plan)
+    std::string refusal;               // why there is no registration (empty: there is one, or < 3 touched)
+    std::vector<std::size_t> retouch;  // the fiducials to touch again (refused fits, excluded outliers)
+    std::vector<registration::LandmarkCheck> checks;  // verification landmarks touched since the last fit
+};
+
+// The site's registration limits ("registration" in the site file) as the Register step applies them.
+struct RegistrationLimits {
+    double max_fre_mm = registration::PairedOptions{}.max_fre_mm;
+    double max_fiducial_error_mm = registration::PairedOptions{}.max_fiducial_error_mm;
+    double max_verification_error_mm = registration::kDefaultMaxVerificationErrorMm;
 };
 
 struct VerifyState {
@@ -133,8 +143,17 @@ public:
 
     // Step 4: register. `instrument_in_reference` are recorded instrument -> reference poses; their tip
     // (mean) is the touched point of fiducial k. Redoing a point replaces it.
+    // Each fiducial is touched in the table's order (the pairing is as given); a fit beyond the limits
+    // leaves no registration, the refusal and the fiducials to re-touch in registration().
+    void setRegistrationLimits(const RegistrationLimits& limits);
+    const RegistrationLimits& registrationLimits() const { return registration_limits_; }
     void touchFiducial(std::size_t k, const std::vector<Eigen::Isometry3d>& instrument_in_reference);
     void forgetFiducial(std::size_t k);
+    // Verification: a landmark not used for the registration (a bead, a cusp) at `image_mm`, touched
+    // (the tip of `instrument_in_reference`, mean). Alarm above max_verification_error_mm.
+    const registration::LandmarkCheck& verifyLandmark(const Eigen::Vector3d& image_mm,
+                                                      const std::vector<Eigen::Isometry3d>& instrument_in_reference);
+    // Refuses without a registration, or when the last verification landmark raised the alarm.
     void completeRegistration();
     const RegistrationState& registration() const { return registration_; }
     std::optional<RigidTransform> referenceToImage() const;
@@ -143,7 +162,10 @@ public:
     std::unique_ptr<navigation::Navigator> makeNavigator(const std::string& instrument_tool,
                                                          const std::string& reference_tool, double stale_after_ms,
                                                          kernel::EventBus* events) const;
-    void completeNavigation(const std::vector<Eigen::Vector3d>& drilled_path_mm);
+    // `session_log`: the navigation's session log (recorded in the step, so `trident case status` and
+    // `trident replay` find it); empty when none was written.
+    void completeNavigation(const std::vector<Eigen::Vector3d>& drilled_path_mm,
+                            const std::filesystem::path& session_log = {});
     const std::vector<Eigen::Vector3d>& drilledPath() const { return drilled_path_; }
 
     // Step 6: verify (the drilled path fitted and compared with the plan).
@@ -163,6 +185,7 @@ private:
     std::optional<instrument_calibration::PivotResult> short_pivot_, long_pivot_;
     std::optional<AxisDrillOutcome> axis_drill_;
     RegistrationState registration_;
+    RegistrationLimits registration_limits_;
     std::vector<Eigen::Vector3d> drilled_path_;
     std::optional<VerifyState> verify_;
 };
