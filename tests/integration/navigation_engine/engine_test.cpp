@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "../../unit/test_files.hpp"
+#include "wait_for.hpp"
 #include "../cli_run.hpp"
 #include "trident/igt/client.hpp"
 #include "trident/kernel/session.hpp"
@@ -21,6 +22,7 @@
 using namespace std::chrono_literals;
 using nlohmann::json;
 using namespace trident;
+using trident::test::waitFor;
 using navigation_engine::NavigationEngine;
 
 namespace {
@@ -37,16 +39,6 @@ kernel::SiteConfig simulatorSite(const test::TempDir& dir, const json& changes =
     site["logging"] = {{"dir", (dir.path() / "logs").string()}};
     site.merge_patch(changes);
     return kernel::loadSiteConfig(dir.write("site.json", site.dump(2)));
-}
-
-template <typename Pred>
-bool waitFor(Pred&& pred, std::chrono::milliseconds limit = 5000ms) {
-    const auto end = std::chrono::steady_clock::now() + limit;
-    while (!pred()) {
-        if (std::chrono::steady_clock::now() > end) return false;
-        std::this_thread::sleep_for(5ms);
-    }
-    return true;
 }
 
 bool hasAlarm(const navigation_engine::Snapshot& s, const std::string& text) {

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "../../unit/test_files.hpp"
+#include "wait_for.hpp"
 #include "trident/gui/tracking_service.hpp"
 #include "trident/igt/client.hpp"
 #include "trident/kernel/site_config.hpp"
@@ -18,6 +19,7 @@
 using namespace std::chrono_literals;
 using nlohmann::json;
 using namespace trident;
+using trident::test::waitFor;
 
 namespace {
 
@@ -31,16 +33,6 @@ kernel::SiteConfig igtSite(const test::TempDir& dir) {
     site["logging"] = {{"dir", (dir.path() / "logs").string()}};
     site["sinks"] = json::array({{{"plugin", "openigtlink_server"}, {"params", {{"port", 0}}}}});
     return kernel::loadSiteConfig(dir.write("site.json", site.dump(2)));
-}
-
-template <typename Pred>
-bool waitFor(Pred&& pred, std::chrono::milliseconds limit = 5000ms) {
-    const auto end = std::chrono::steady_clock::now() + limit;
-    while (!pred()) {
-        if (std::chrono::steady_clock::now() > end) return false;
-        std::this_thread::sleep_for(5ms);
-    }
-    return true;
 }
 
 }  // namespace

@@ -15,18 +15,11 @@ using trident::test::refusalOf;
 
 namespace {
 
-std::vector<Eigen::Vector3d> eightFiducials() {
-    auto f = test::uTubeFiducials();
-    f.push_back({-12, 8, 9});
-    f.push_back({11, 12, -6});
-    return f;
-}
-
 }  // namespace
 
 TEST(Correspondence, RecoversTheOrderOfShuffledNoisyPoints) {
     std::mt19937 rng(31);
-    const auto image = eightFiducials();
+    const auto image = test::eightFiducials();
     for (int trial = 0; trial < 50; ++trial) {
         const Eigen::Isometry3d t = test::randomRigid(rng);
         std::vector<int> perm(image.size());
@@ -46,7 +39,7 @@ TEST(Correspondence, RecoversTheOrderOfShuffledNoisyPoints) {
 
 TEST(Correspondence, KeepsTheRightPairsAroundAnOutlierAndFlagsIt) {
     std::mt19937 rng(32);
-    const auto image = eightFiducials();
+    const auto image = test::eightFiducials();
     const Eigen::Isometry3d t = test::randomRigid(rng);
     std::vector<int> perm = {3, 7, 0, 5, 1, 6, 2, 4};
     std::vector<Eigen::Vector3d> moving(image.size());
@@ -88,7 +81,7 @@ TEST(Correspondence, RefusesPointSetsThatDoNotMatch) {
 
 TEST(Correspondence, FindsASubsetAmongExtraPoints) {
     std::mt19937 rng(34);
-    const auto layout = eightFiducials();
+    const auto layout = test::eightFiducials();
     const Eigen::Isometry3d t = test::randomRigid(rng);
     std::vector<Eigen::Vector3d> detected;
     std::uniform_real_distribution<double> u(-30, 30);

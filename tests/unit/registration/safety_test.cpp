@@ -18,13 +18,6 @@ using trident::test::refusalOf;
 
 namespace {
 
-std::vector<Eigen::Vector3d> eightFiducials() {
-    auto f = test::uTubeFiducials();
-    f.push_back({-12, 8, 9});
-    f.push_back({11, 12, -6});
-    return f;
-}
-
 // The least-squares fit of the given pairs, computed here from Eigen alone.
 Eigen::Isometry3d leastSquares(const std::vector<Eigen::Vector3d>& fixed, const std::vector<Eigen::Vector3d>& moving) {
     Eigen::Matrix3Xd f(3, static_cast<Eigen::Index>(fixed.size())), m(3, static_cast<Eigen::Index>(fixed.size()));
@@ -72,7 +65,7 @@ Touches shuffledTouches(const std::vector<Eigen::Vector3d>& image, std::mt19937&
 // the fiducials used.
 TEST(RegistrationSafety, ShuffledWithAnOutlierGivesTheFitOfTheKeptFiducials) {
     std::mt19937 rng(101);
-    const auto image = eightFiducials();
+    const auto image = test::eightFiducials();
     const Eigen::Vector3d site(0, 20, -15);
     for (int trial = 0; trial < 30; ++trial) {
         auto t = shuffledTouches(image, rng, 0.1);

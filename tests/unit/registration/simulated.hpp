@@ -27,6 +27,14 @@ inline std::vector<Eigen::Vector3d> uTubeFiducials() {
     return {{-25, 0, 0}, {-20, 18, 4}, {-6, 30, 0}, {9, 29, 5}, {21, 17, -2}, {26, -3, 3}};
 }
 
+// The U-tube's six plus two fiducials inside the arch: eight, asymmetric.
+inline std::vector<Eigen::Vector3d> eightFiducials() {
+    auto f = uTubeFiducials();
+    f.push_back({-12, 8, 9});
+    f.push_back({11, 12, -6});
+    return f;
+}
+
 // Per-axis Gaussian noise with 3D RMS `rms_mm` (sigma = rms / sqrt 3 per axis).
 inline Eigen::Vector3d noise3(std::mt19937& rng, double rms_mm) {
     std::normal_distribution<double> n(0.0, rms_mm / std::sqrt(3.0));
