@@ -8,11 +8,12 @@ add_library(trident_gui_model STATIC
     model/src/tracking_service.cpp
     model/src/case_model.cpp
     model/src/qa_driver.cpp
+    model/src/live_touches.cpp
     model/src/panoramic.cpp)
 target_include_directories(trident_gui_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/model/include)
 target_link_libraries(trident_gui_model PUBLIC
     trident_kernel trident_navigation trident_navigation_engine trident_simulation trident_dicom trident_phantom trident_planning
-    trident_registration trident_instrument_calibration trident_deviation Threads::Threads)
+    trident_registration trident_instrument_calibration trident_deviation trident_igt Threads::Threads)
 set_target_properties(trident_gui_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
 trident_own_target(trident_gui_model)
 

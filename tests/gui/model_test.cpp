@@ -2,6 +2,7 @@
 // a whole case from the CBCT to the deviation report, checked against the simulated truth.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include "gui_test_support.hpp"
 #include "trident/deviation/deviation.hpp"
 #include "trident/gui/case_model.hpp"
+#include "trident/gui/live_touches.hpp"
 #include "trident/gui/panoramic.hpp"
 #include "trident/gui/qa_driver.hpp"
 #include "trident/gui/tracking_service.hpp"
@@ -113,6 +115,72 @@ TEST(TrackingService, ADisconnectStopsTheThreadWithTheDevicesReasonAndARestartRe
     waitFrames(tracking, 10);
     EXPECT_TRUE(tracking.running());
     EXPECT_EQ(tracking.snapshot().tools[0].status, ToolStatus::OK);
+}
+
+TEST(TrackingService, PosesKeepTheirFramesToTheDrillAndAWrongChainIsRefused) {
+    auto site = qaSite();
+    TrackingService tracking(site);
+    auto qa = QaDriver::forSite(site, tracking.instrumentTool(), tracking.referenceTool());
+    ASSERT_TRUE(qa.has_value());
+    ASSERT_TRUE(tracking.start()) << tracking.lastError();
+    const Eigen::Vector3d point(-10.0, 25.0, 5.0);  // image frame
+    qa->touch(point);
+    waitFrames(tracking, 30);
+    const auto s = tracking.snapshot();
+    const auto* hp = s.tool(tracking.instrumentTool());
+    const auto* ref = s.tool(tracking.referenceTool());
+    ASSERT_TRUE(hp && hp->pose && ref && ref->pose);
+    // The poses as the tracker made them, frames and all.
+    EXPECT_EQ(hp->pose->describe(), "handpiece->tracker");
+    EXPECT_EQ(ref->pose->describe(), "reference->tracker");
+    // The scene's truth as the registration; the drill's chain as the 3D view composes it.
+    const RigidTransform reference_to_image(frames::kReference, frames::kImage, qa->imageToReference().inverse());
+    const RigidTransform chain =
+        navigation::instrumentToImage(reference_to_image, *ref->pose, *hp->pose, tracking.referenceTool());
+    EXPECT_EQ(chain.describe(), "handpiece->image");
+    InstrumentModel instrument;
+    instrument.name = "qa";
+    instrument.tool = "handpiece";
+    instrument.tip_mm = qa->trueTip();
+    instrument.axis = qa->trueAxis();
+    instrument.drill_model_to_tool = RigidTransform(frames::kDrillModel, "handpiece");
+    const FramedPoint tip = navigation::instrumentTip(chain, instrument);
+    EXPECT_EQ(tip.frame, frames::kImage);
+    EXPECT_LT((tip.p - point).norm(), 0.5);
+    // A registration from the tracker, or the two poses swapped, is refused, never composed.
+    EXPECT_THROW(navigation::instrumentToImage(RigidTransform(frames::kTracker, frames::kImage), *ref->pose, *hp->pose,
+                                               tracking.referenceTool()),
+                 FrameMismatchError);
+    EXPECT_THROW(navigation::instrumentToImage(reference_to_image, *hp->pose, *ref->pose, tracking.referenceTool()),
+                 FrameMismatchError);
+    // The fiducial touches go through the same chain.
+    tracking.startRecording();
+    waitFrames(tracking, 10);
+    const auto rec = tracking.stopRecording();
+    ASSERT_FALSE(rec.instrument_in_reference.empty());
+    EXPECT_EQ(rec.frame_mismatches, 0u);
+    EXPECT_LT((reference_to_image.matrix() * rec.instrument_in_reference.back() * qa->trueTip() - point).norm(), 0.5);
+    // Navigating with an instrument calibrated on another tool: INVALID with the reason, an alarm, no numbers,
+    // and the engine goes on.
+    InstrumentModel pointer = instrument;
+    pointer.tool = "pointer";
+    pointer.drill_model_to_tool = RigidTransform(frames::kDrillModel, "pointer");
+    navigation::NavigatorOptions o;
+    o.stale_after_ms = tracking.staleAfterMs();
+    tracking.setNavigator(std::make_unique<navigation::Navigator>(pointer, reference_to_image,
+                                                                  navigation::PlannedAxis{point, point + Eigen::Vector3d(0, 0, 8)},
+                                                                  o, &tracking.session().events()));
+    waitFrames(tracking, 10);
+    const auto nav = tracking.snapshot();
+    ASSERT_TRUE(nav.navigation.has_value());
+    EXPECT_EQ(nav.navigation->state, navigation::GuidanceState::INVALID);
+    EXPECT_FALSE(nav.navigation->guidance.has_value());
+    EXPECT_NE(nav.navigation->reason.find("frame mismatch: "), std::string::npos) << nav.navigation->reason;
+    bool alarm = false;
+    for (const auto& e : tracking.eventsSince(0)) alarm = alarm || (e.event.type == "alarm" && e.event.source == "frame_mismatch");
+    EXPECT_TRUE(alarm);
+    EXPECT_TRUE(tracking.running());
+    tracking.setNavigator(nullptr);
 }
 
 TEST(SiteGuiSettings, AreReadResolvedAndValidated) {
@@ -358,4 +426,40 @@ TEST(Panoramic, TheFittedArchFollowsTheTeethAndTheReformatShowsThem) {
         const auto v = static_cast<std::size_t>(std::max(0.0, at.y() + 2.0 / pano.pixel_mm));
         EXPECT_GT(pano.hu[v * static_cast<std::size_t>(pano.width) + u], 300) << "tooth " << t.fdi;
     }
+}
+
+TEST(LiveTouches, EachHoldOfTheTipIsOneTouchAtTheTouchedPoint) {
+    auto site = qaSite();
+    TrackingService tracking(site);
+    auto qa = QaDriver::forSite(site, tracking.instrumentTool(), tracking.referenceTool());
+    ASSERT_TRUE(qa.has_value());
+    ASSERT_TRUE(tracking.start());
+    const Eigen::Vector3d tip = *tool(site, "handpiece").tip;
+    LiveTouches live(tracking.instrumentTool(), tracking.referenceTool());
+    std::vector<igt::Touch> taken;
+    const auto feed = [&](double seconds) {
+        const auto end = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(seconds));
+        while (SteadyClock::now() < end) {
+            if (auto u = live.update(tracking.snapshot(), tip)) taken.push_back(u->taken);
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        }
+    };
+    // Two beads held 1.5 s each (0.05 mm off), the hand moving to its rest pose in between.
+    const std::vector<Eigen::Vector3d> beads = {{-20, 10, 8}, {15, 25, 9}};
+    for (std::size_t k = 0; k < beads.size(); ++k) {
+        qa->touch(beads[k], 0.05, static_cast<unsigned>(k + 11));
+        feed(1.5);
+        EXPECT_TRUE(live.current().has_value()) << "no touch in progress while holding bead " << k + 1;
+        qa->rest();
+        feed(0.3);
+    }
+    // Each bead is one touch, at the bead (reference frame) within the touch error and tracking noise.
+    std::vector<Eigen::Vector3d> at_beads;
+    for (const auto& b : beads) {
+        const Eigen::Vector3d in_ref = qa->imageToReference() * b;
+        const auto near = std::count_if(taken.begin(), taken.end(),
+                                        [&](const igt::Touch& t) { return (t.point - in_ref).norm() < 0.3; });
+        EXPECT_EQ(near, 1) << "bead at " << in_ref.transpose() << ": " << taken.size() << " touches taken";
+    }
+    EXPECT_GT(live.toleranceMm(), 0.0);
 }

@@ -245,7 +245,13 @@ void CaseModel::touchFiducial(std::size_t k, const std::vector<Eigen::Isometry3d
     }
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     for (const auto& m : instrument_in_reference) sum += m * instrument_->tip_mm;
-    registration_.touched_mm[k] = sum / static_cast<double>(instrument_in_reference.size());
+    setTouchedPoint(k, sum / static_cast<double>(instrument_in_reference.size()));
+}
+
+void CaseModel::setTouchedPoint(std::size_t k, const Eigen::Vector3d& tip_in_reference_mm) {
+    if (!image_ || k >= image_->fiducials_mm.size()) throw ConfigError("register", "no fiducial " + std::to_string(k + 1));
+    if (!tip_in_reference_mm.allFinite()) throw ConfigError("register", "the touched point is not finite");
+    registration_.touched_mm[k] = tip_in_reference_mm;
     recomputeRegistration();
 }
 

@@ -148,6 +148,8 @@ public:
     void setRegistrationLimits(const RegistrationLimits& limits);
     const RegistrationLimits& registrationLimits() const { return registration_limits_; }
     void touchFiducial(std::size_t k, const std::vector<Eigen::Isometry3d>& instrument_in_reference);
+    // The same with the touched point itself (reference frame), e.g. a live touch (live_touches.hpp).
+    void setTouchedPoint(std::size_t k, const Eigen::Vector3d& tip_in_reference_mm);
     void forgetFiducial(std::size_t k);
     // Verification: a landmark not used for the registration (a bead, a cusp) at `image_mm`, touched
     // (the tip of `instrument_in_reference`, mean). Alarm above max_verification_error_mm.
