@@ -1137,12 +1137,23 @@ void MainWindow::refresh() {
     // (Not in the verify step: the drilled hole is what is looked at there.)
     if (case_ && reg && case_->instrument() && hp && ref && hp->pose && ref->pose && snap.running && !nav_invalid &&
         current_ != Step::VERIFY) {
-        DrillPose d;
-        d.instrument_to_image = Eigen::Isometry3d(reg->moving_to_fixed.matrix()) * ref->pose->inverse() * *hp->pose;
-        d.tip_mm = case_->instrument()->tip_mm;
-        d.axis = case_->instrument()->axis;
-        d.degraded = hp->status != ToolStatus::OK || ref->status != ToolStatus::OK;
-        drill = d;
+        // The navigator's chain, each transform with its frames (the registration reference -> image, the poses
+        // "<tool>" -> "tracker", the instrument's tip in its tool's frame): one that does not close shows no drill.
+        try {
+            const auto& instrument = *case_->instrument();
+            const RigidTransform instrument_to_image = navigation::instrumentToImage(
+                reg->moving_to_fixed, *ref->pose, *hp->pose, tracking_->referenceTool());
+            navigation::instrumentTip(instrument_to_image, instrument);  // the tip is in the posed tool's frame
+            DrillPose d;
+            d.instrument_to_image = instrument_to_image.matrix();  // the view's (VTK) matrix
+            d.tip_mm = instrument.tip_mm;
+            d.axis = instrument.axis;
+            d.degraded = hp->status != ToolStatus::OK || ref->status != ToolStatus::OK;
+            drill = d;
+        } catch (const FrameMismatchError& e) {
+            const QString why = QString::fromStdString(std::string("Drill not shown, frame mismatch: ") + e.what());
+            if (last_message_ != why) say(why, true);
+        }
     }
     view3d_->setDrill(drill);
     if (drill && (current_ == Step::NAVIGATE || current_ == Step::REGISTER)) {

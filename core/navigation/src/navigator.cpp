@@ -14,6 +14,38 @@ const char* toString(GuidanceState s) {
     return "INVALID";
 }
 
+namespace {
+
+// The reference template's tool frame is the registration's reference frame (identity, declared by name).
+RigidTransform referenceToolToReference(const std::string& reference_tool) {
+    return RigidTransform(reference_tool, frames::kReference);
+}
+
+}  // namespace
+
+RigidTransform instrumentToImage(const RigidTransform& reference_to_image, const RigidTransform& reference_pose,
+                                 const RigidTransform& instrument_pose, const std::string& reference_tool) {
+    // Left to right, as the matrices always were multiplied: the same numbers, bit for bit.
+    return reference_to_image * referenceToolToReference(reference_tool) * reference_pose.inverse() * instrument_pose;
+}
+
+RigidTransform instrumentToReference(const RigidTransform& reference_pose, const RigidTransform& instrument_pose,
+                                     const std::string& reference_tool) {
+    return referenceToolToReference(reference_tool) * reference_pose.inverse() * instrument_pose;
+}
+
+FramedPoint instrumentTip(const RigidTransform& tool_to_image, const InstrumentModel& instrument) {
+    return tool_to_image * FramedPoint{instrument.tool, instrument.tip_mm};
+}
+
+Eigen::Vector3d instrumentAxis(const RigidTransform& tool_to_image, const InstrumentModel& instrument) {
+    if (tool_to_image.from() != instrument.tool) {
+        throw FrameMismatchError("cannot apply " + tool_to_image.describe() + " to the axis of instrument '" +
+                                 instrument.name + "', in '" + instrument.tool + "'");
+    }
+    return tool_to_image.applyToVector(instrument.axis);
+}
+
 Navigator::Navigator(InstrumentModel instrument, RigidTransform reference_to_image, PlannedAxis plan,
                      NavigatorOptions options, kernel::EventBus* events)
     : instrument_(std::move(instrument)),
@@ -48,6 +80,26 @@ std::string fmt(double v) {
 }
 
 }  // namespace
+
+void Navigator::checkPath(NavigationFrame& out, const GuidanceValues& g) {
+    if (std::abs(g.depth_to_apex_mm) <= options_.apex_warning_mm || g.depth_to_apex_mm < 0.0) {
+        raise(out, {"apex_near", g.depth_to_apex_mm < 0.0 ? kernel::Severity::Alarm : kernel::Severity::Warning,
+                    g.depth_to_apex_mm < 0.0 ? "past the planned apex by " + fmt(-g.depth_to_apex_mm) + " mm"
+                                             : fmt(g.depth_to_apex_mm) + " mm to the planned apex"});
+    }
+    if (!options_.nerve_canal_mm.empty()) {
+        // The path the drill is on, from the entry depth to the planned apex depth.
+        const double remaining = std::max(0.0, g.depth_to_apex_mm);
+        const Eigen::Vector3d path_end = g.tip_mm + remaining * g.axis;
+        const double clearance = segmentToPolylineDistance(g.tip_mm, path_end, options_.nerve_canal_mm) -
+                                 options_.nerve_canal_radius_mm - options_.implant_radius_mm;
+        if (clearance < options_.nerve_margin_mm) {
+            raise(out, {"nerve_margin", kernel::Severity::Alarm,
+                        "drill path " + fmt(clearance) + " mm from the nerve canal (margin " +
+                            fmt(options_.nerve_margin_mm) + " mm)"});
+        }
+    }
+}
 
 NavigationFrame Navigator::update(const TrackingFrame& frame, SteadyClock::time_point now) {
     NavigationFrame out;
@@ -88,35 +140,27 @@ NavigationFrame Navigator::update(const TrackingFrame& frame, SteadyClock::time_
         reasons.push_back("STALE");
     }
 
+    bool frames_chain = true;
     if (have_instrument && have_reference) {
-        // tool -> world, then world -> reference (head movement compensated), then reference -> image.
-        const RigidTransform tool_to_world(options_.instrument_tool, frames::kTracker, instrument->pose->matrix());
-        const RigidTransform reference_to_world(frames::kReference, frames::kTracker, reference->pose->matrix());
-        const RigidTransform tool_to_image = reference_to_image_ * reference_to_world.inverse() * tool_to_world;
-        const Eigen::Vector3d tip = tool_to_image.applyToPoint(instrument_.tip_mm);
-        const Eigen::Vector3d axis = tool_to_image.applyToVector(instrument_.axis);
-        out.guidance = computeGuidance(tip, axis, plan_);
-        const auto& g = *out.guidance;
-        if (std::abs(g.depth_to_apex_mm) <= options_.apex_warning_mm || g.depth_to_apex_mm < 0.0) {
-            raise(out, {"apex_near", g.depth_to_apex_mm < 0.0 ? kernel::Severity::Alarm : kernel::Severity::Warning,
-                        g.depth_to_apex_mm < 0.0 ? "past the planned apex by " + fmt(-g.depth_to_apex_mm) + " mm"
-                                                 : fmt(g.depth_to_apex_mm) + " mm to the planned apex"});
+        // tool -> tracker, then tracker -> reference (head movement compensated), then reference -> image, each
+        // transform with the frames it was made with; a chain that does not close is refused, never computed.
+        std::optional<GuidanceValues> g;
+        try {
+            const RigidTransform tool_to_image =
+                instrumentToImage(reference_to_image_, *reference->pose, *instrument->pose, options_.reference_tool);
+            const FramedPoint tip = instrumentTip(tool_to_image, instrument_);
+            g = computeGuidance(tip.p, instrumentAxis(tool_to_image, instrument_), plan_);
+        } catch (const FrameMismatchError& e) {
+            frames_chain = false;
+            raise(out, {"frame_mismatch", kernel::Severity::Alarm,
+                        std::string("frame mismatch: ") + e.what() + ": guidance invalid"});
+            reasons.push_back(std::string("frame mismatch: ") + e.what());
         }
-        if (!options_.nerve_canal_mm.empty()) {
-            // The path the drill is on, from the entry depth to the planned apex depth.
-            const double remaining = std::max(0.0, g.depth_to_apex_mm);
-            const Eigen::Vector3d path_end = tip + remaining * g.axis;
-            const double clearance = segmentToPolylineDistance(tip, path_end, options_.nerve_canal_mm) -
-                                     options_.nerve_canal_radius_mm - options_.implant_radius_mm;
-            if (clearance < options_.nerve_margin_mm) {
-                raise(out, {"nerve_margin", kernel::Severity::Alarm,
-                            "drill path " + fmt(clearance) + " mm from the nerve canal (margin " +
-                                fmt(options_.nerve_margin_mm) + " mm)"});
-            }
-        }
+        if (g) checkPath(out, *g);
+        out.guidance = g;
     }
 
-    const bool usable = have_instrument && have_reference && isUsable(instrument->status) &&
+    const bool usable = have_instrument && have_reference && frames_chain && isUsable(instrument->status) &&
                         isUsable(reference->status) && !stale;
     if (!usable) {
         out.state = GuidanceState::INVALID;

@@ -75,6 +75,8 @@ SessionLogWriter::SessionLogWriter(const std::filesystem::path& path, const Navi
     writeLine({{"type", "session"},
                {"instrument", instrument_calibration::toJson(navigator.instrument())},
                {"reference_to_image", matrixToJson(navigator.referenceToImage().matrix())},
+               {"reference_to_image_frames",
+                Json::array({navigator.referenceToImage().from(), navigator.referenceToImage().to()})},
                {"plan", {{"entry_mm", vec(navigator.plan().entry_mm)}, {"apex_mm", vec(navigator.plan().apex_mm)}}},
                {"options",
                 {{"instrument_tool", o.instrument_tool},
@@ -222,8 +224,18 @@ Navigator navigatorFromLog(const SessionLog& log) {
     try {
         const config::JsonReader instrument(h.at("instrument"), where, "/instrument");
         InstrumentModel model = instrument_calibration::readInstrumentModel(instrument);
-        const RigidTransform reg(frames::kReference, frames::kImage,
-                                 matrixFromJson(h.at("reference_to_image"), where + ": /reference_to_image"));
+        // The registration with the frames it was logged with (logs before they were written: reference -> image);
+        // the navigator refuses any other.
+        std::string from = frames::kReference, to = frames::kImage;
+        if (h.contains("reference_to_image_frames")) {
+            from = h.at("reference_to_image_frames").at(0).get<std::string>();
+            to = h.at("reference_to_image_frames").at(1).get<std::string>();
+        }
+        const RigidTransform reg(from, to, matrixFromJson(h.at("reference_to_image"), where + ": /reference_to_image"));
+        if (from != frames::kReference || to != frames::kImage) {
+            throw ConfigError(where + ": /reference_to_image_frames",
+                              "expected the registration reference->image, got " + reg.describe());
+        }
         PlannedAxis plan{vecFrom(h.at("plan").at("entry_mm"), where + ": /plan/entry_mm"),
                          vecFrom(h.at("plan").at("apex_mm"), where + ": /plan/apex_mm")};
         const auto& o = h.at("options");

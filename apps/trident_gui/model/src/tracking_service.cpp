@@ -23,6 +23,9 @@ const ToolPose* usablePose(const TrackingFrame& f, const std::string& name) {
     return nullptr;
 }
 
+// A pose in the frames a tracker reports: "<tool>" -> "tracker" (kernel::TrackingMonitor's rule).
+bool trackerFrames(const ToolPose& t) { return t.pose->from() == t.name && t.pose->to() == frames::kTracker; }
+
 navigation_engine::EngineOptions engineOptions(const kernel::SiteConfig& site) {
     auto o = navigation_engine::EngineOptions::forSite(site);
     o.frame_timeout = std::chrono::milliseconds(50);  // a stop or reconnect waits at most this
@@ -101,11 +104,18 @@ void TrackingService::onFrame(const TrackingFrame& frame, const navigation::Navi
     }
     if (recording_ && recording_data_.instrument_poses.size() < kMaxRecorded) {
         ++recording_data_.frames;
-        if (const auto* hp = usablePose(frame, instrument_tool_)) {
+        const auto* hp = usablePose(frame, instrument_tool_);
+        if (hp && !trackerFrames(*hp)) {
+            ++recording_data_.frame_mismatches;  // the monitor raises the alarm
+        } else if (hp) {
             recording_data_.instrument_poses.push_back(hp->pose->matrix());
             if (const auto* ref = usablePose(frame, reference_tool_)) {
-                recording_data_.instrument_in_reference.push_back(
-                    Eigen::Isometry3d(ref->pose->matrix().inverse() * hp->pose->matrix()));
+                try {
+                    recording_data_.instrument_in_reference.push_back(
+                        navigation::instrumentToReference(*ref->pose, *hp->pose, reference_tool_).matrix());
+                } catch (const FrameMismatchError&) {
+                    ++recording_data_.frame_mismatches;
+                }
             }
         }
     }
@@ -141,7 +151,7 @@ TrackingSnapshot TrackingService::snapshot(SteadyClock::time_point at) const {
             t.rate_hz = s.running ? it->second.usable_rate_hz : 0.0;
             // A tracker that stopped (disconnect) leaves its last poses: they are stale, not live.
             if (!s.running && isUsable(t.status)) t.status = ToolStatus::STALE;
-            if (it->second.pose && isUsable(t.status)) t.pose = it->second.pose->matrix();
+            if (it->second.pose && isUsable(t.status)) t.pose = it->second.pose;
             t.fre_mm = it->second.fre_mm;
         }
         if (last && s.running) {

@@ -31,7 +31,8 @@ struct NavigatorOptions {
 };
 
 struct Alarm {
-    std::string name;  // camera_blocked, instrument_missing, reference_missing, stale, apex_near, nerve_margin
+    std::string name;  // camera_<name>, instrument_missing, reference_missing, stale, frame_mismatch, apex_near,
+                       // nerve_margin
     kernel::Severity severity = kernel::Severity::Warning;
     std::string message;
 };
@@ -44,9 +45,35 @@ struct NavigationFrame {
     std::vector<Alarm> alarms;
 };
 
+// The chain of docs/architecture.md section 7, composed with frame checks (RigidTransform::operator*):
+//   instrument tool -> image = (reference -> image) * (reference tool -> tracker)^-1 * (instrument tool -> tracker)
+// `reference_to_image` is the registration, frames::kReference -> frames::kImage; `reference_pose` and
+// `instrument_pose` are the tools' poses as the tracker reported them ("<tool>" -> "tracker"). The reference
+// template's tool frame is the registration's reference frame: when the reference tool is not called
+// "reference", its frame `reference_tool` is declared equal to frames::kReference here, the one place a frame
+// is renamed. Throws FrameMismatchError when the frames do not chain (a pose in another frame, a pose of
+// another tool, a registration from another frame); the result's from() is the instrument tool's frame.
+RigidTransform instrumentToImage(const RigidTransform& reference_to_image, const RigidTransform& reference_pose,
+                                 const RigidTransform& instrument_pose, const std::string& reference_tool);
+// The first part of that chain: instrument tool -> reference = (reference tool -> tracker)^-1 * (instrument tool ->
+// tracker), with the reference tool's frame declared to be frames::kReference as above (fiducial touches, the
+// registration's moving points). Throws FrameMismatchError when the frames do not chain.
+RigidTransform instrumentToReference(const RigidTransform& reference_pose, const RigidTransform& instrument_pose,
+                                     const std::string& reference_tool);
+
+// A tip or an axis of the instrument model (in the "<instrument tool>" frame) mapped by `tool_to_image`;
+// throws FrameMismatchError when tool_to_image.from() is not `instrument.tool`.
+FramedPoint instrumentTip(const RigidTransform& tool_to_image, const InstrumentModel& instrument);
+Eigen::Vector3d instrumentAxis(const RigidTransform& tool_to_image, const InstrumentModel& instrument);
+
 class Navigator {
 public:
-    // reference_to_image: the registration (reference template frame -> image frame).
+    // reference_to_image: the registration (reference template frame -> image frame); anything else throws
+    // FrameMismatchError. The instrument's tip and axis are in the frame of `instrument.tool`.
+    // update() never throws for frames: a pose whose frames do not chain with the registration and the
+    // instrument model (e.g. reported in another frame than "tracker", or an instrument model calibrated on
+    // another tool than options.instrument_tool) gives INVALID guidance without values, the reason
+    // "frame mismatch: ..." and the alarm frame_mismatch.
     Navigator(InstrumentModel instrument, RigidTransform reference_to_image, PlannedAxis plan,
               NavigatorOptions options = {}, kernel::EventBus* events = nullptr);
 
@@ -62,6 +89,7 @@ public:
 
 private:
     void raise(NavigationFrame& out, Alarm alarm);
+    void checkPath(NavigationFrame& out, const GuidanceValues& g);  // apex and nerve alarms
 
     InstrumentModel instrument_;
     RigidTransform reference_to_image_;

@@ -2,10 +2,11 @@
 // The append-only navigation session log (JSON Lines) and its replay.
 //
 // Line 1: {"type": "session", "instrument": <instrument model file>, "reference_to_image": [16],
+//          "reference_to_image_frames": ["reference", "image"] (absent in older logs: these),
 //          "plan": {"entry_mm": [3], "apex_mm": [3]}, "options": {...}}
 // Then one line per frame: {"type": "frame", "index", "t_ms" (since the first frame), "age_ms" (how old the
-//   poses were when shown), "cameras": {name: status}, "tools": [{"name", "status", "pose": [16], "fre_mm",
-//   "cameras_used"}], "state", "reason", "guidance": {...}, "alarms": [names]}
+//   poses were when shown), "cameras": {name: status}, "tools": [{"name", "status", "pose": [16], "pose_frames":
+//   [from, to], "fre_mm", "cameras_used"}], "state", "reason", "guidance": {...}, "alarms": [names]}
 // and any {"type": "event", ...} lines. Each line is written with one write(2) on an O_APPEND descriptor, so a
 // crash loses at most the frame in flight; `fsync` also forces it to disk.
 #include <filesystem>

@@ -26,7 +26,7 @@ struct ToolState {
     std::string name;
     ToolStatus status = ToolStatus::MISSING;  // STALE when the last usable pose is too old
     double rate_hz = 0.0;                     // usable poses per second
-    std::optional<Eigen::Isometry3d> pose;    // tool -> tracker, only while usable and fresh
+    std::optional<RigidTransform> pose;       // "<tool>" -> "tracker" as the tracker made it; usable and fresh only
     std::optional<double> fre_mm;
     std::vector<std::string> cameras_used;
 };
@@ -52,11 +52,14 @@ struct TrackingSnapshot {
     const ToolState* tool(const std::string& name) const;
 };
 
-// A tool's usable poses and the tip positions the navigator computed, recorded by the thread.
+// A tool's usable poses, recorded by the thread: only poses with the frames "<tool>" -> "tracker" (the monitor's
+// rule), and the instrument in the reference frame through the checked chain (navigation::instrumentToReference).
+// The matrices are the inputs of pivot calibration and of the fiducial touches.
 struct Recording {
     std::vector<Eigen::Isometry3d> instrument_poses;       // instrument tool -> tracker
-    std::vector<Eigen::Isometry3d> instrument_in_reference;  // instrument tool -> reference template
+    std::vector<Eigen::Isometry3d> instrument_in_reference;  // instrument tool -> frames::kReference (the template)
     std::uint64_t frames = 0;
+    std::uint64_t frame_mismatches = 0;  // frames whose poses did not carry "<tool>" -> "tracker": not recorded
 };
 
 class TrackingService {
