@@ -314,11 +314,23 @@ TEST(GuiApp, WalkEveryWorkflowStepWithTheSimulatedOperator) {
     for (int r = 0; r < 8; ++r) collect(r);
     ASSERT_TRUE(model->registration().result.has_value());
     EXPECT_LT(model->registration().result->fre_rms_mm, 0.3);
-    // Redo F4: forgotten, then collected again.
+    // Redo F4: forgotten, then collected again by resting the tip on it (a live touch), the table moving on.
     table->selectRow(3);
     click(*w, "forgetButton");
     EXPECT_EQ(table->item(3, 1)->text().toStdString(), "—");
-    collect(3);
+    click(*w, "qaRest");
+    settle(300);
+    child<QCheckBox>(*w, "autoCollect")->setChecked(true);
+    table->selectRow(3);
+    click(*w, "qaTouch");
+    settle(1000);  // held 1 s, then lifted: the touch is taken when the tip leaves
+    WAIT_TRUE(child<QLabel>(*w, "touchLabel")->text().startsWith("Tip at rest"), 5000);
+    click(*w, "qaRest");
+    WAIT_TRUE(table->item(3, 1) && table->item(3, 1)->text() == "yes", 10000)
+        << child<QLabel>(*w, "touchLabel")->text().toStdString() << " | " << w->lastMessage().toStdString();
+    EXPECT_TRUE(w->lastMessage().contains("Fiducial 4 collected from a touch")) << w->lastMessage().toStdString();
+    EXPECT_EQ(table->currentRow(), 4);
+    child<QCheckBox>(*w, "autoCollect")->setChecked(false);
     for (int r = 0; r < 8; ++r) EXPECT_NE(table->item(r, 2)->text().toStdString(), "—") << r;
     EXPECT_TRUE(child<QLabel>(*w, "registrationQuality")->text().contains("FRE"));
     // Verify at a landmark not used (the planned entry on the crest), touched by the QA hand.

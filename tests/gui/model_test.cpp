@@ -13,6 +13,7 @@
 #include "gui_test_support.hpp"
 #include "trident/deviation/deviation.hpp"
 #include "trident/gui/case_model.hpp"
+#include "trident/navigation/case_setup.hpp"
 #include "trident/gui/live_touches.hpp"
 #include "trident/gui/panoramic.hpp"
 #include "trident/gui/qa_driver.hpp"
@@ -372,6 +373,9 @@ TEST(CaseModel, TheWholeCaseMatchesTheSimulatedTruthAndReopens) {
         const Eigen::Isometry3d err = ref_to_image * qa->imageToReference();
         EXPECT_LT((err * plan.apex_mm - plan.apex_mm).norm(), 0.4);
         model.completeRegistration();
+        // The app's registration reads as the CLI's (`trident run --case`, `trident case`).
+        EXPECT_NO_THROW(navigation::checkStepResult(navigation::Step::REGISTER,
+                                                    model.workflow().result(navigation::Step::REGISTER), "register.json"));
         // 5. Navigate while the QA hand drills 0.8 mm off and 3 degrees tilted.
         tracking.setNavigator(model.makeNavigator("handpiece", "reference", tracking.staleAfterMs(),
                                                     &tracking.session().events()));

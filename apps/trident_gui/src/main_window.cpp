@@ -103,6 +103,8 @@ struct MainWindow::Pages {
     QLabel* registration = nullptr;
     std::array<QDoubleSpinBox*, 3> landmark{};  // verification landmark, image frame
     QLabel* verification = nullptr;
+    QCheckBox* auto_collect = nullptr;  // a live touch collects the selected fiducial
+    QLabel* touch = nullptr;            // the live touch: in progress, taken
     // Navigate
     QLabel* path = nullptr;
     QPushButton* nav_start = nullptr;
@@ -122,6 +124,7 @@ MainWindow::MainWindow(std::unique_ptr<TrackingService> tracking, const std::fil
     std::string why;
     qa_ = QaDriver::forSite(tracking_->site(), tracking_->instrumentTool(), tracking_->referenceTool(), &why);
     alarm_sound_ = std::make_unique<AlarmSound>(tracking_->site().gui);
+    live_touches_ = std::make_unique<LiveTouches>(tracking_->instrumentTool(), tracking_->referenceTool());
     buildUi();
     try {
         case_ = std::make_unique<CaseModel>(case_dir);
@@ -576,6 +579,15 @@ void MainWindow::buildUi() {
         row->addWidget(collect);
         row->addWidget(forget);
         v->addLayout(row);
+        P.auto_collect = new QCheckBox("Collect the selected fiducial when the tip rests on it", page);
+        P.auto_collect->setObjectName("autoCollect");
+        v->addWidget(P.auto_collect);
+        P.touch = new QLabel(page);
+        P.touch->setObjectName("touchLabel");
+        v->addWidget(P.touch);
+        const auto arm = [this] { touch_armed_after_s_ = live_touches_->lastSampleS(); };
+        connect(P.auto_collect, &QCheckBox::toggled, this, arm);
+        connect(P.fiducials, &QTableWidget::itemSelectionChanged, this, arm);
         P.registration = new QLabel(page);
         P.registration->setObjectName("registrationLabel");
         P.registration->setWordWrap(true);
@@ -1087,6 +1099,41 @@ void MainWindow::finishNavigation() {
     }
 }
 
+void MainWindow::updateLiveTouch(const TrackingSnapshot& snap) {
+    std::optional<igt::TouchUpdate> taken;
+    try {
+        taken = live_touches_->update(snap, case_->instrument()->tip_mm);
+    } catch (const std::exception& e) {  // a pose in another frame, a clock going back
+        pages_->touch->setText(QString("Touch detection: %1").arg(e.what()));
+        live_touches_->reset();
+        return;
+    }
+    if (const auto now = live_touches_->current()) {
+        pages_->touch->setText(QString("Tip at rest: %1 s, RMS %2 mm (tolerance %3 mm)")
+                                   .arg(fmt(now->end_s - now->begin_s, 1), fmt(now->rms_mm, 2),
+                                        fmt(live_touches_->toleranceMm(), 2)));
+    } else if (!taken) {
+        pages_->touch->setText(QString("Tip moving (a touch: at rest within %1 mm for 0.5 s)")
+                                   .arg(fmt(live_touches_->toleranceMm(), 2)));
+    }
+    if (!taken) return;
+    const auto& t = taken->taken;
+    pages_->touch->setText(QString("Touch taken: %1 frames, RMS %2 mm").arg(t.frames).arg(fmt(t.rms_mm, 2)));
+    const int row = pages_->fiducials->currentRow();
+    // Only a touch begun after the fiducial was selected (or collecting on touch was switched on) is its touch.
+    if (!pages_->auto_collect->isChecked() || collecting_ || verifying_ || row < 0 || t.begin_s < touch_armed_after_s_) {
+        return;
+    }
+    try {
+        case_->setTouchedPoint(static_cast<std::size_t>(row), t.point);
+        onRegistrationChanged();
+        say(QString("Fiducial %1 collected from a touch (%2 frames)").arg(row + 1).arg(t.frames));
+        if (row + 1 < pages_->fiducials->rowCount()) pages_->fiducials->selectRow(row + 1);
+    } catch (const std::exception& e) {
+        say(QString("Fiducial %1 not collected: %2").arg(row + 1).arg(e.what()), true);
+    }
+}
+
 double MainWindow::displayFps() const {
     const qint64 now = clock_.elapsed();
     int n = 0;
@@ -1232,6 +1279,7 @@ void MainWindow::refresh() {
             }
         }
     }
+    if (current_ == Step::REGISTER && case_ && case_->instrument()) updateLiveTouch(snap);
     if (verifying_) {
         const auto rec = tracking_->recording();
         if (rec.instrument_in_reference.size() >= 15 || rec.frames >= 90) {

@@ -13,6 +13,7 @@
 #include "alarm_sound.hpp"
 #include "panels.hpp"
 #include "trident/gui/case_model.hpp"
+#include "trident/gui/live_touches.hpp"
 #include "trident/gui/qa_driver.hpp"
 #include "trident/gui/tracking_service.hpp"
 #include "views.hpp"
@@ -73,6 +74,7 @@ private:
     void onPlanChanged();
     void onInstrumentChanged();
     void onRegistrationChanged();
+    void updateLiveTouch(const TrackingSnapshot& snap);
     void startNavigation();
     void finishNavigation();
     void showVerification();
@@ -115,6 +117,8 @@ private:
     bool pivot_recording_ = false;
     std::optional<std::size_t> collecting_;
     std::optional<Eigen::Vector3d> verifying_;  // the landmark being touched (image frame)
+    std::unique_ptr<LiveTouches> live_touches_;  // the Register step's touches, from the snapshots
+    double touch_armed_after_s_ = 0.0;           // touches begun before this (live-touch clock) collect nothing
     bool click_sets_apex_ = false;
 };
 

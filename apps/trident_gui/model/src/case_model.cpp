@@ -350,7 +350,20 @@ void CaseModel::completeRegistration() {
     for (double f : registration_.fre_mm) fre.push_back(std::isnan(f) ? config::Json() : config::Json(f));
     config::Json checks = config::Json::array();
     for (const auto& c : registration_.checks) checks.push_back(registration::toJson(c));
-    workflow_.complete(Step::REGISTER, {{"reference_to_image", matrixJson(r.moving_to_fixed.matrix().matrix())},
+    // "transform" and "parameters" as `trident register --json` writes them, so `trident run --case` and
+    // `trident case` read the app's registration like the CLI's.
+    const auto& m = r.moving_to_fixed.matrix().matrix();
+    config::Json matrix = config::Json::array();
+    for (int row = 0; row < 4; ++row)
+        for (int col = 0; col < 4; ++col) matrix.push_back(m(row, col));
+    workflow_.complete(Step::REGISTER, {{"accepted", true},
+                                        {"transform",
+                                         {{"from", r.moving_to_fixed.from()}, {"to", r.moving_to_fixed.to()}, {"matrix", matrix}}},
+                                        {"parameters",
+                                         {{"ordered", true},
+                                          {"max_fre_mm", registration_limits_.max_fre_mm},
+                                          {"max_fiducial_error_mm", registration_limits_.max_fiducial_error_mm}}},
+                                        {"reference_to_image", matrixJson(r.moving_to_fixed.matrix().matrix())},
                                         {"touched_mm", touched},
                                         {"fre_mm", fre},
                                         {"fre_rms_mm", r.fre_rms_mm},

@@ -13,6 +13,7 @@ LiveTouches::LiveTouches(std::string instrument_tool, std::string reference_tool
 void LiveTouches::reset() {
     detector_ = igt::TouchDetector(options_);
     last_frame_.reset();
+    last_t_s_ = 0.0;
 }
 
 std::optional<igt::TouchUpdate> LiveTouches::update(const TrackingSnapshot& snapshot, const Eigen::Vector3d& tip_mm) {
@@ -20,6 +21,7 @@ std::optional<igt::TouchUpdate> LiveTouches::update(const TrackingSnapshot& snap
     if (!last_frame_) t0_ = snapshot.frame_time;
     last_frame_ = snapshot.frame_index;
     const double t = std::chrono::duration<double>(snapshot.frame_time - t0_).count();
+    last_t_s_ = t;
     const auto* instrument = snapshot.tool(instrument_tool_);
     const auto* reference = snapshot.tool(reference_tool_);
     if (!instrument || !reference || !instrument->pose || !reference->pose) return detector_.addNoPose(t);

@@ -23,6 +23,8 @@ public:
     // The touch in progress (the tip still within the tolerance for at least the stillness window).
     std::optional<igt::Touch> current() const { return detector_.current(); }
     double toleranceMm() const { return detector_.toleranceMm(); }
+    // The time of the latest sample on the touches' clock (Touch::begin_s, end_s); 0 before the first.
+    double lastSampleS() const { return last_t_s_; }
     void reset();
 
 private:
@@ -31,6 +33,7 @@ private:
     igt::TouchDetector detector_;
     std::optional<std::uint64_t> last_frame_;
     SteadyClock::time_point t0_{};
+    double last_t_s_ = 0.0;
 };
 
 }  // namespace trident::gui
