@@ -282,11 +282,10 @@ void refuseAnOrderThatDoesNotFit(const std::vector<Eigen::Vector3d>& fixed, cons
                      result, everyone);
 }
 
-}  // namespace
-
-PairedResult registerPoints(const std::vector<Eigen::Vector3d>& fixed, const std::vector<Eigen::Vector3d>& moving,
-                            const std::vector<Eigen::Vector3d>& targets, const PairedOptions& options,
-                            const std::string& fixed_frame, const std::string& moving_frame) {
+// Step 1 of the header: everything checked before any pairing.
+void checkInput(const std::vector<Eigen::Vector3d>& fixed, const std::vector<Eigen::Vector3d>& moving,
+                const std::vector<Eigen::Vector3d>& targets, const PairedOptions& options, const std::string& fixed_frame,
+                const std::string& moving_frame) {
     validateOptions(options);
     checkFinite(fixed, "image fiducial");
     checkFinite(moving, "tracker point");
@@ -319,28 +318,35 @@ PairedResult registerPoints(const std::vector<Eigen::Vector3d>& fixed, const std
             }
         }
     }
+}
 
-    PairedResult result;
+// Step 2: the pairs, as given or found from the distances (then the unpaired are classified in `result`).
+std::vector<Pair> pairUp(const std::vector<Eigen::Vector3d>& fixed, const std::vector<Eigen::Vector3d>& moving,
+                         const PairedOptions& options, PairedResult& result) {
     std::vector<Pair> pairs;
     if (options.ordered) {
         for (std::size_t i = 0; i < fixed.size(); ++i) pairs.push_back({static_cast<int>(i), static_cast<int>(i)});
-    } else {
-        pairs = pairByDistances(fixed, moving, options);
-        if (pairs.size() < 4) {
-            throw RegistrationRefused(RefusalReason::NO_CORRESPONDENCE,
-                                      "only 3 of the " + std::to_string(fixed.size()) + " image fiducials and " +
-                                          std::to_string(moving.size()) +
-                                          " tracker points agree in their mutual distances: a pairing found from the "
-                                          "distances needs a fourth fiducial to confirm it; touch more fiducials, or give "
-                                          "the points in the image's order with --ordered");
-        }
-        classifyUnpaired(fixed, moving, pairs, result);
+        return pairs;
     }
-    // Every pair, outliers of the gate included: the fit before exclusion.
-    std::vector<Pair> all_pairs = pairs;
-    for (const auto& x : result.outliers) all_pairs.push_back({x.fixed_index, x.moving_index});
+    pairs = pairByDistances(fixed, moving, options);
+    if (pairs.size() < 4) {
+        throw RegistrationRefused(RefusalReason::NO_CORRESPONDENCE,
+                                  "only 3 of the " + std::to_string(fixed.size()) + " image fiducials and " +
+                                      std::to_string(moving.size()) +
+                                      " tracker points agree in their mutual distances: a pairing found from the "
+                                      "distances needs a fourth fiducial to confirm it; touch more fiducials, or give "
+                                      "the points in the image's order with --ordered");
+    }
+    classifyUnpaired(fixed, moving, pairs, result);
+    return pairs;
+}
 
-    // Step 3: exclude leave-one-out outliers one at a time.
+// Step 3: leave-one-out outliers excluded one at a time (into result.outliers); returns the pairs kept.
+// `paired` is every pair before exclusion (for the wrong-order check).
+std::vector<Pair> excludeOutliers(std::vector<Pair> pairs, std::size_t paired, const std::vector<Eigen::Vector3d>& fixed,
+                                  const std::vector<Eigen::Vector3d>& moving, const PairedOptions& options,
+                                  PairedResult& result, const std::string& fixed_frame, const std::string& moving_frame) {
+    const std::size_t min_used = static_cast<std::size_t>(options.min_fiducials);
     while (const auto worst = outlierToExclude(pairs, fixed, moving, options)) {
         const Pair bad = pairs[worst->pair];
         std::vector<Pair> rest = pairs;
@@ -352,7 +358,7 @@ PairedResult registerPoints(const std::vector<Eigen::Vector3d>& fixed, const std
                                  formatNumber(options.fle_mm) + " mm explains (limit " +
                                  formatNumber(options.outlier_factor) + ")";
         if (rest.size() < min_used || !wellSpread(fixedOf(rest, fixed), movingOf(rest, moving), options.min_line_spread_mm)) {
-            if (options.ordered) refuseAnOrderThatDoesNotFit(fixed, moving, pairs, all_pairs.size(), result, options, fixed_frame, moving_frame);
+            if (options.ordered) refuseAnOrderThatDoesNotFit(fixed, moving, pairs, paired, result, options, fixed_frame, moving_frame);
             throw FitRefused(RefusalReason::OUTLIER,
                              what + "; without it " + std::to_string(rest.size()) +
                                  " fiducials remain, too few for a well-conditioned fit (at least " + std::to_string(min_used) +
@@ -368,17 +374,16 @@ PairedResult registerPoints(const std::vector<Eigen::Vector3d>& fixed, const std
         result.outliers.push_back(x);
         pairs = std::move(rest);
     }
-
-    // Steps 4-5: the fit over the used fiducials.
     std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.f < b.f; });
+    return pairs;
+}
+
+// Step 4: the fit over the used pairs into `result` (FRE, correspondence, the outliers' distances under
+// it, the fit before exclusion over `all_pairs`, the warnings).
+void fitUsed(const std::vector<Pair>& pairs, const std::vector<Pair>& all_pairs, const std::vector<Eigen::Vector3d>& fixed,
+             const std::vector<Eigen::Vector3d>& moving, PairedResult& result, const std::string& fixed_frame,
+             const std::string& moving_frame) {
     const auto used_fixed = fixedOf(pairs, fixed), used_moving = movingOf(pairs, moving);
-    if (pairs.size() < min_used) {
-        throw RegistrationRefused(RefusalReason::TOO_FEW_POINTS,
-                                  "only " + std::to_string(pairs.size()) + " fiducials could be paired, at least " +
-                                      std::to_string(min_used) + " needed");
-    }
-    checkGeometry(used_fixed, "the fiducials used, " + fixed_frame, options.min_line_spread_mm);
-    checkGeometry(used_moving, "the fiducials used, " + moving_frame, options.min_line_spread_mm);
     const Eigen::Isometry3d t = fit(used_fixed, used_moving);
     result.moving_to_fixed = RigidTransform(moving_frame, fixed_frame, t);
     result.fre_mm.assign(fixed.size(), std::numeric_limits<double>::quiet_NaN());
@@ -393,7 +398,7 @@ PairedResult registerPoints(const std::vector<Eigen::Vector3d>& fixed, const std
         sum2 += e * e;
     }
     result.fre_rms_mm = std::sqrt(sum2 / static_cast<double>(pairs.size()));
-    for (auto& x : result.outliers) {  // distances under the final fit
+    for (auto& x : result.outliers) {
         x.error_mm = (t * moving[static_cast<std::size_t>(x.moving_index)] - fixed[static_cast<std::size_t>(x.fixed_index)]).norm();
     }
     if (!result.outliers.empty()) {
@@ -421,39 +426,64 @@ PairedResult registerPoints(const std::vector<Eigen::Vector3d>& fixed, const std
                                   (result.extra_moving.size() > 1 ? "were" : "was") + " left out");
     }
     if (pairs.size() < 4) result.warnings.push_back("with 3 fiducials an outlier cannot be detected; use at least 4");
+}
 
-    // Step 6: the policy.
+// Step 6: a fit beyond the site's limits is refused, naming the fiducials to re-touch.
+void refuseBeyondLimits(const std::vector<Pair>& pairs, const PairedResult& result, const PairedOptions& options) {
     std::vector<int> over;
     for (const auto& p : pairs) {
         if (result.fre_mm[static_cast<std::size_t>(p.f)] > options.max_fiducial_error_mm) over.push_back(p.f);
     }
-    const bool rms_over = result.fre_rms_mm > options.max_fre_mm;
-    if (rms_over || !over.empty() || (options.ordered && !result.outliers.empty())) {
-        std::ostringstream msg;
-        if (options.ordered) refuseAnOrderThatDoesNotFit(fixed, moving, pairs, all_pairs.size(), result, options, fixed_frame, moving_frame);
-        if (rms_over || !over.empty()) {
-            msg << "the fit is beyond the site's limits: FRE RMS " << formatNumber(result.fre_rms_mm) << " mm over "
-                << pairs.size() << " fiducials (limit registration.max_fre_mm " << formatNumber(options.max_fre_mm) << ")";
-            if (!over.empty()) {
-                msg << "; fiducial" << (over.size() > 1 ? "s " : " ") << fiducialList(over) << " with FRE";
-                for (std::size_t i = 0; i < over.size(); ++i) {
-                    msg << (i ? ", " : " ") << formatNumber(result.fre_mm[static_cast<std::size_t>(over[i])]);
-                }
-                msg << " mm (limit registration.max_fiducial_error_mm " << formatNumber(options.max_fiducial_error_mm) << ")";
-            }
-            // Re-touch the fiducials over the limit, or the worst when only the RMS is over.
-            std::vector<int> retouch = over;
-            if (retouch.empty()) {
-                retouch.push_back(std::max_element(pairs.begin(), pairs.end(), [&](const Pair& a, const Pair& b) {
-                                      return result.fre_mm[static_cast<std::size_t>(a.f)] < result.fre_mm[static_cast<std::size_t>(b.f)];
-                                  })->f);
-            }
-            msg << ": re-touch fiducial" << (retouch.size() > 1 ? "s " : " ") << fiducialList(retouch);
-            throw FitRefused(RefusalReason::POOR_FIT, msg.str(), result, retouch);
+    if (result.fre_rms_mm <= options.max_fre_mm && over.empty()) return;
+    std::ostringstream msg;
+    msg << "the fit is beyond the site's limits: FRE RMS " << formatNumber(result.fre_rms_mm) << " mm over " << pairs.size()
+        << " fiducials (limit registration.max_fre_mm " << formatNumber(options.max_fre_mm) << ")";
+    if (!over.empty()) {
+        msg << "; fiducial" << (over.size() > 1 ? "s " : " ") << fiducialList(over) << " with FRE";
+        for (std::size_t i = 0; i < over.size(); ++i) {
+            msg << (i ? ", " : " ") << formatNumber(result.fre_mm[static_cast<std::size_t>(over[i])]);
         }
+        msg << " mm (limit registration.max_fiducial_error_mm " << formatNumber(options.max_fiducial_error_mm) << ")";
     }
+    // Re-touch the fiducials over the limit, or the worst when only the RMS is over.
+    std::vector<int> retouch = over;
+    if (retouch.empty()) {
+        retouch.push_back(std::max_element(pairs.begin(), pairs.end(), [&](const Pair& a, const Pair& b) {
+                              return result.fre_mm[static_cast<std::size_t>(a.f)] < result.fre_mm[static_cast<std::size_t>(b.f)];
+                          })->f);
+    }
+    msg << ": re-touch fiducial" << (retouch.size() > 1 ? "s " : " ") << fiducialList(retouch);
+    throw FitRefused(RefusalReason::POOR_FIT, msg.str(), result, retouch);
+}
 
+}  // namespace
+
+PairedResult registerPoints(const std::vector<Eigen::Vector3d>& fixed, const std::vector<Eigen::Vector3d>& moving,
+                            const std::vector<Eigen::Vector3d>& targets, const PairedOptions& options,
+                            const std::string& fixed_frame, const std::string& moving_frame) {
+    checkInput(fixed, moving, targets, options, fixed_frame, moving_frame);
+    PairedResult result;
+    const std::vector<Pair> paired = pairUp(fixed, moving, options, result);
+    std::vector<Pair> all_pairs = paired;  // with the outliers beyond the gate: the fit before exclusion
+    for (const auto& x : result.outliers) all_pairs.push_back({x.fixed_index, x.moving_index});
+    const std::vector<Pair> used =
+        excludeOutliers(paired, all_pairs.size(), fixed, moving, options, result, fixed_frame, moving_frame);
+    // Step 5: conditioning of what is left.
+    if (used.size() < static_cast<std::size_t>(options.min_fiducials)) {
+        throw RegistrationRefused(RefusalReason::TOO_FEW_POINTS, "only " + std::to_string(used.size()) +
+                                                                     " fiducials could be paired, at least " +
+                                                                     std::to_string(options.min_fiducials) + " needed");
+    }
+    checkGeometry(fixedOf(used, fixed), "the fiducials used, " + fixed_frame, options.min_line_spread_mm);
+    checkGeometry(movingOf(used, moving), "the fiducials used, " + moving_frame, options.min_line_spread_mm);
+    fitUsed(used, all_pairs, fixed, moving, result, fixed_frame, moving_frame);
+    const bool beyond = result.fre_rms_mm > options.max_fre_mm || result.max_fre_mm > options.max_fiducial_error_mm;
+    if (options.ordered && (!result.outliers.empty() || beyond)) {  // a wrong order says so, before the limits
+        refuseAnOrderThatDoesNotFit(fixed, moving, used, all_pairs.size(), result, options, fixed_frame, moving_frame);
+    }
+    refuseBeyondLimits(used, result, options);
     // Step 7: TRE from the fiducials used.
+    const auto used_fixed = fixedOf(used, fixed);
     for (const auto& r : targets) result.predicted_tre_mm.push_back(tre(used_fixed, r, options.fle_mm));
     return result;
 }
