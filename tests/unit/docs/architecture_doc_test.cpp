@@ -7,6 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+// GCC 12 at -O1 (the asan preset) reports -Wmaybe-uninitialized inside <regex>'s own std::function
+// members once they are inlined here: a false positive in the library's code, not in this test's.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <regex>
 #include <set>
 #include <sstream>
