@@ -346,8 +346,9 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
                 const auto* h = tool(frame, hp_def.name);
                 const auto* r = tool(frame, "reference");
                 if (!h || !r) continue;
-                const RigidTransform ref_to_world(frames::kReference, frames::kTracker, r->pose->matrix());
-                sum += registration::toReference(ref_to_world, h->pose->matrix() * instrument.tip_mm);
+                // The touch as the navigator composes it: the poses with their frames, the tip in the tool's frame.
+                const RigidTransform tool_to_reference = navigation::instrumentToReference(*r->pose, *h->pose, "reference");
+                sum += (tool_to_reference * FramedPoint{hp_def.name, instrument.tip_mm}).p;
                 ++n;
             }
             if (n == 0) continue;
@@ -420,7 +421,7 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
                 }
                 // What the display shows, mapped to the hand through the tracked reference and the registration.
                 const auto* r = tool(frame, "reference");
-                const Isometry3d shown_to_world = r->pose->matrix() * reference_to_image.matrix().inverse();
+                const Isometry3d shown_to_world = (*r->pose * reference_to_image.inverse()).matrix();  // image -> tracker
                 const Vector3d target = plan.entry_mm + commanded * plan_dir;
                 const double gain = c.operator_gain;
                 const Vector3d move = shown_to_world.linear() * (target - g.tip_mm) * gain;
