@@ -63,6 +63,14 @@ QPushButton* button(const QString& text, const char* name, QWidget* parent) {
     return b;
 }
 
+// A label that warns: white on red.
+constexpr const char* kAlarmStyle = "color: white; background: #a02020; padding: 4px;";
+
+// A point collected from a recording: 15 frames with both tools seen, or 90 frames at most.
+bool collected(const Recording& rec) {
+    return rec.instrument_in_reference.size() >= 15 || rec.frames >= 90;
+}
+
 QDoubleSpinBox* coordinate(const char* name, QWidget* parent) {
     auto* s = new QDoubleSpinBox(parent);
     s->setObjectName(name);
@@ -186,7 +194,7 @@ void MainWindow::say(const QString& text, bool error) {
     last_message_ = text;
     if (!message_) return;
     message_->setText(text);
-    message_->setStyleSheet(error ? "color: white; background: #a02020; padding: 4px;" : "color: #c0e0ff; padding: 4px;");
+    message_->setStyleSheet(error ? kAlarmStyle : "color: #c0e0ff; padding: 4px;");
 }
 
 void MainWindow::buildUi() {
@@ -1054,7 +1062,7 @@ void MainWindow::onRegistrationChanged() {
         view3d_->setReference(markers);
     } else if (!reg.refusal.empty()) {
         pages_->registration->setText("Registration refused: " + QString::fromStdString(reg.refusal));
-        pages_->registration->setStyleSheet("color: white; background: #a02020; padding: 4px;");
+        pages_->registration->setStyleSheet(kAlarmStyle);
         status_->setRegistration(std::nullopt, std::nullopt);
     } else {
         pages_->registration->setText("Collect at least 3 fiducials");
@@ -1265,7 +1273,7 @@ void MainWindow::refresh() {
     }
     if (collecting_) {
         const auto rec = tracking_->recording();
-        if (rec.instrument_in_reference.size() >= 15 || rec.frames >= 90) {
+        if (collected(rec)) {
             const std::size_t k = *collecting_;
             collecting_.reset();
             const auto done = tracking_->stopRecording();
@@ -1282,7 +1290,7 @@ void MainWindow::refresh() {
     if (current_ == Step::REGISTER && case_ && case_->instrument()) updateLiveTouch(snap);
     if (verifying_) {
         const auto rec = tracking_->recording();
-        if (rec.instrument_in_reference.size() >= 15 || rec.frames >= 90) {
+        if (collected(rec)) {
             const Eigen::Vector3d at = *verifying_;
             verifying_.reset();
             try {
@@ -1292,7 +1300,7 @@ void MainWindow::refresh() {
                                               fmt(c.limit_mm, 2));
                 spdlog::log(c.alarm ? spdlog::level::err : spdlog::level::info, "registration verification: {}", text.toStdString());
                 pages_->verification->setText(c.alarm ? "ALARM — " + text + ": do not navigate; re-touch the fiducials" : text);
-                pages_->verification->setStyleSheet(c.alarm ? "color: white; background: #a02020; padding: 4px;" : "");
+                pages_->verification->setStyleSheet(c.alarm ? kAlarmStyle : "");
                 say(c.alarm ? "Registration verification failed: " + text : "Registration verified: " + text, c.alarm);
             } catch (const std::exception& e) {
                 say(QString("Landmark not verified: %1").arg(e.what()), true);

@@ -265,6 +265,14 @@ void CaseModel::setRegistrationLimits(const RegistrationLimits& limits) {
     if (image_) recomputeRegistration();
 }
 
+registration::PairedOptions CaseModel::registrationOptions() const {
+    registration::PairedOptions options;
+    options.ordered = true;  // fiducial k is the one selected when it was touched
+    options.max_fre_mm = registration_limits_.max_fre_mm;
+    options.max_fiducial_error_mm = registration_limits_.max_fiducial_error_mm;
+    return options;
+}
+
 void CaseModel::recomputeRegistration() {
     registration_.result.reset();
     registration_.refusal.clear();
@@ -287,10 +295,7 @@ void CaseModel::recomputeRegistration() {
     } else if (image_->truth) {
         targets = {image_->truth->site46_crest_mm};
     }
-    registration::PairedOptions options;
-    options.ordered = true;  // fiducial k is the one selected when it was touched
-    options.max_fre_mm = registration_limits_.max_fre_mm;
-    options.max_fiducial_error_mm = registration_limits_.max_fiducial_error_mm;
+    const registration::PairedOptions options = registrationOptions();
     const auto showFre = [&](const registration::PairedResult& r) {
         for (std::size_t i = 0; i < index.size() && i < r.fre_mm.size(); ++i) registration_.fre_mm[index[i]] = r.fre_mm[i];
     };
@@ -352,17 +357,10 @@ void CaseModel::completeRegistration() {
     for (const auto& c : registration_.checks) checks.push_back(registration::toJson(c));
     // "transform" and "parameters" as `trident register --json` writes them, so `trident run --case` and
     // `trident case` read the app's registration like the CLI's.
-    const auto& m = r.moving_to_fixed.matrix().matrix();
-    config::Json matrix = config::Json::array();
-    for (int row = 0; row < 4; ++row)
-        for (int col = 0; col < 4; ++col) matrix.push_back(m(row, col));
+    const config::Json as_cli = registration::toJson(r, {}, registrationOptions());
     workflow_.complete(Step::REGISTER, {{"accepted", true},
-                                        {"transform",
-                                         {{"from", r.moving_to_fixed.from()}, {"to", r.moving_to_fixed.to()}, {"matrix", matrix}}},
-                                        {"parameters",
-                                         {{"ordered", true},
-                                          {"max_fre_mm", registration_limits_.max_fre_mm},
-                                          {"max_fiducial_error_mm", registration_limits_.max_fiducial_error_mm}}},
+                                        {"transform", as_cli.at("transform")},
+                                        {"parameters", as_cli.at("parameters")},
                                         {"reference_to_image", matrixJson(r.moving_to_fixed.matrix().matrix())},
                                         {"touched_mm", touched},
                                         {"fre_mm", fre},

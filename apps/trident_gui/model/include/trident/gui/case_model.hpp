@@ -177,6 +177,7 @@ public:
 
 private:
     void recomputeRegistration();
+    registration::PairedOptions registrationOptions() const;  // the Register step's: ordered, the site's limits
 
     navigation::CaseWorkflow workflow_;
     std::vector<planning::ImplantLibraryEntry> library_;
