@@ -16,6 +16,10 @@ packages=(
     python3-pydicom
     # tests and benchmarks
     libgtest-dev libgmock-dev libbenchmark-dev
+    # image registration and segmentation (trace registration, post-operative evaluation)
+    libinsighttoolkit5-dev
+    # coverage-guided fuzzing (libFuzzer)
+    clang-14
 )
 
 missing=()

@@ -1,0 +1,3 @@
+#pragma once
+// (filled in by the postop generator)
+namespace trident::phantom {}

@@ -1,0 +1,3 @@
+#pragma once
+// (filled in by the trace generator)
+namespace trident::phantom {}

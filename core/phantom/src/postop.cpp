@@ -1,0 +1,1 @@
+#include "trident/phantom/postop.hpp"
