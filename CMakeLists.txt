@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
-project(Trident VERSION 0.2.0 DESCRIPTION "Trinocular NIR surgical navigation for dental implants" LANGUAGES CXX)
+project(Trident VERSION 0.3.0 DESCRIPTION "Trinocular NIR surgical navigation for dental implants"
+    LANGUAGES C CXX)  # C: ITK's CMake package probes HDF5 with the C compiler
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

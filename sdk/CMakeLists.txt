@@ -1,10 +1,10 @@
-# The stable public contract: headers only, depending on Eigen and the standard library.
+# The stable public contract: headers only, depending on Eigen, nlohmann-json and the standard library.
 add_library(trident_sdk INTERFACE)
 add_library(Trident::sdk ALIAS trident_sdk)
 target_include_directories(trident_sdk INTERFACE
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(trident_sdk INTERFACE Eigen3::Eigen)
+target_link_libraries(trident_sdk INTERFACE Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_features(trident_sdk INTERFACE cxx_std_20)
 set_target_properties(trident_sdk PROPERTIES EXPORT_NAME sdk)
 

@@ -1,2 +1,2 @@
 trident_add_plugin(deviation_report deviation_report.cpp)
-target_link_libraries(deviation_report PRIVATE trident_deviation trident_report_render trident_config)
+target_link_libraries(deviation_report PRIVATE trident_deviation trident_report_render)

@@ -1,6 +1,9 @@
 // deviation_report: core/deviation as a Reporter (entry / exit / angle deviation, paper Fig. 9c and
 // Table 1; report.json, report.csv and a self-contained report.html with VTK or SVG plots).
-#include "trident/config/json_reader.hpp"
+#include <fstream>
+#include <sstream>
+
+#include "trident/deviation/deviation.hpp"
 #include "trident/deviation/report.hpp"
 #include "trident/report_render/report_render.hpp"
 #include "trident/sdk/sdk.hpp"
@@ -10,13 +13,20 @@ namespace {
 class DeviationReporter final : public trident::Reporter {
 public:
     void configure(const trident::PluginConfig& config) override {
-        const auto json = trident::config::parseJson(config.params_json, config.where());
-        const trident::config::JsonReader root(json, config.source, config.pointer);
-        root.expectObject({"parameters", "plots"});
+        const trident::PluginParams params(config);
+        const auto& root = params.root();
+        root.expectObject({"parameters", "plots", "figures"});
         parameters_ = root.has("parameters") ? root.child("parameters").node() : nlohmann::json::object();
         // "plots": "auto" (VTK, else SVG with the reason), "vtk" or "svg"; as `trident report --plots`.
         if (root.has("plots"))
             plot_mode_ = trident::report_render::parsePlotMode(root.requiredString("plots"), root.where("plots"));
+        // "figures": [{"file": PNG, "caption": "..."}]: pictures of the measurement (e.g. the post-operative
+        // evaluation's fused slices), embedded in report.html after the plots.
+        figures_.clear();
+        for (const auto& f : root.array("figures", false)) {
+            f.expectObject({"file", "caption"});
+            figures_.push_back({params.resolve(f.requiredString("file")), f.optionalString("caption").value_or("")});
+        }
     }
 
     std::vector<trident::TrialDeviation> report(const std::vector<trident::Trial>& trials,
@@ -31,6 +41,10 @@ public:
                 records.push_back(dv::makeTrialRecord(label, t.plan.entry_mm, t.plan.apex_mm, t.actual_entry_mm,
                                                       t.actual_apex_mm));
                 records.back().implant_diameter_mm = t.plan.implant.diameter_mm;
+                if (!t.actual_points_mm.empty()) {
+                    records.back().points = t.actual_points_mm;
+                    records.back().fit = dv::fitLine(t.actual_points_mm);
+                }
             } catch (const trident::ConfigError& e) {
                 throw trident::ConfigError("trial " + std::to_string(i) + " (" + label + ")", e.what());
             }
@@ -40,13 +54,24 @@ public:
         trident::report_render::RenderOptions render;
         render.mode = plot_mode_;
         const auto plots = records.empty() ? dv::ReportPlots{} : trident::report_render::renderPlots(records, render);
-        dv::writeReport(records, out_dir, parameters_, {}, plots);
+        const auto extend = [this](dv::HtmlReport& html) {
+            if (!figures_.empty()) html.addHeading("Measurement");
+            for (const auto& [file, caption] : figures_) {
+                std::ifstream in(file, std::ios::binary);
+                if (!in) throw trident::ConfigError(file.string(), "figure cannot be read");
+                std::ostringstream png;
+                png << in.rdbuf();
+                html.addPng(caption, png.str(), caption.empty() ? file.filename().string() : caption);
+            }
+        };
+        dv::writeReport(records, out_dir, parameters_, extend, plots);
         return out;
     }
 
 private:
     nlohmann::json parameters_ = nlohmann::json::object();
     trident::report_render::PlotMode plot_mode_ = trident::report_render::PlotMode::Auto;
+    std::vector<std::pair<std::filesystem::path, std::string>> figures_;
 };
 
 trident::PluginDescriptor describe() {

@@ -1,2 +1,2 @@
 trident_add_plugin(dicom_cbct_loader dicom_cbct_loader.cpp)
-target_link_libraries(dicom_cbct_loader PRIVATE trident_dicom trident_config)
+target_link_libraries(dicom_cbct_loader PRIVATE trident_dicom)

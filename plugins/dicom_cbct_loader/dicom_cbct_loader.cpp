@@ -1,6 +1,5 @@
 // dicom_cbct_loader: DICOM CT/CBCT series (core/dicom) as a volume source.
 // Parameters: {"series_uid": "" (the only or largest series), "resample": true, "slice_spacing_mm": 0}.
-#include "trident/config/json_reader.hpp"
 #include "trident/dicom/series.hpp"
 #include "trident/sdk/sdk.hpp"
 
@@ -9,8 +8,8 @@ namespace {
 class DicomCbctLoader final : public trident::VolumeSource {
 public:
     void configure(const trident::PluginConfig& config) override {
-        const auto json = trident::config::parseJson(config.params_json, config.where());
-        const trident::config::JsonReader root(json, config.source, config.pointer);
+        const trident::PluginParams params(config);
+        const auto& root = params.root();
         root.expectObject({"series_uid", "resample", "slice_spacing_mm"});
         series_uid_ = root.optionalString("series_uid").value_or("");
         options_.allow_resample = root.optionalBool("resample", true);

@@ -1,2 +1,2 @@
 trident_add_plugin(fiducial_registration fiducial_registration.cpp)
-target_link_libraries(fiducial_registration PRIVATE trident_registration trident_config)
+target_link_libraries(fiducial_registration PRIVATE trident_registration)

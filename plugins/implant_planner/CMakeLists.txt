@@ -1,2 +1,2 @@
 trident_add_plugin(implant_planner implant_planner.cpp)
-target_link_libraries(implant_planner PRIVATE trident_planning trident_config)
+target_link_libraries(implant_planner PRIVATE trident_planning)

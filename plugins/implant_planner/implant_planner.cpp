@@ -1,8 +1,8 @@
 // implant_planner: core/planning's safety checks as a Planner.
 //
-// params: {"anatomy": "anatomy.json",            optional; relative to the site's folder
+// params: {"anatomy": "anatomy.json" | {...},    optional; a file (relative to the site's folder) or the
+//                                                 anatomy itself (trident/planning/anatomy.hpp)
 //          "margins": {"nerve_mm": 2.0, ...}}     optional; see trident/planning/plan.hpp
-#include "trident/config/json_reader.hpp"
 #include "trident/planning/plan.hpp"
 #include "trident/sdk/sdk.hpp"
 
@@ -11,17 +11,17 @@ namespace {
 class ImplantPlanner final : public trident::Planner {
 public:
     void configure(const trident::PluginConfig& config) override {
-        const auto json = trident::config::parseJson(config.params_json, config.where());
-        const trident::config::JsonReader root(json, config.source, config.pointer);
+        const trident::PluginParams params(config);
+        const auto& root = params.root();
         root.expectObject({"anatomy", "margins"});
         margins_ = {};
         if (const auto m = root.optionalChild("margins")) margins_ = trident::planning::readMargins(*m);
         anatomy_ = {};
-        if (const auto file = root.optionalString("anatomy")) {
-            std::filesystem::path path = *file;
-            if (path.is_relative()) path = config.base_dir / path;
+        if (root.has("anatomy") && root.node().at("anatomy").is_object()) {
+            anatomy_ = trident::planning::readAnatomy(root.child("anatomy"));
+        } else if (const auto path = params.optionalPath("anatomy")) {
             try {
-                anatomy_ = trident::planning::loadAnatomy(path);
+                anatomy_ = trident::planning::loadAnatomy(*path);
             } catch (const trident::ConfigError& e) {
                 root.fail("anatomy", e.what());
             }

@@ -8,7 +8,7 @@
 
 namespace {
 
-class TrinocularNirTracker final : public trident::TrackerDevice {
+class TrinocularNirTracker final : public trident::TrackerDevice, public trident::ImageTracker {
 public:
     void configure(const trident::PluginConfig& config, const std::vector<trident::ToolDefinition>& tools) override {
         const auto json = trident::config::parseJson(config.params_json, config.where());
@@ -30,7 +30,7 @@ public:
         }
     }
 
-    bool needsFrameSource() const override { return true; }
+    trident::ImageTracker* imageTracker() override { return this; }
     void attachFrameSource(std::shared_ptr<trident::FrameSource> source) override { source_ = std::move(source); }
     std::vector<trident::CameraStatistics> cameraStatistics() const override {
         return source_ ? source_->statistics() : std::vector<trident::CameraStatistics>{};

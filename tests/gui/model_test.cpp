@@ -342,7 +342,7 @@ TEST(CaseModel, TheWholeCaseMatchesTheSimulatedTruthAndReopens) {
         model.touchFiducial(2, touchAt(img.truth->fiducials_mm[2], 2.0, 77));
         ASSERT_TRUE(model.registration().result.has_value()) << model.registration().refusal;
         EXPECT_TRUE(std::isnan(model.registration().fre_mm[2]));
-        EXPECT_EQ(model.registration().result->used.size(), 7u);
+        EXPECT_EQ(model.registration().result->points_used, 7);
         EXPECT_EQ(model.registration().retouch, (std::vector<std::size_t>{2}));
         model.touchFiducial(2, touchAt(img.truth->fiducials_mm[2], 0.05, 3));
         EXPECT_LT(model.registration().fre_mm[2], 0.3);

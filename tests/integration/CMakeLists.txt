@@ -1,6 +1,9 @@
 trident_add_test(plugin_loader_test LABEL integration SOURCES plugin_loader_test.cpp LIBS trident_kernel)
 add_dependencies(plugin_loader_test good_fixture no_entry_points wrong_abi throws_on_create throws_on_configure
     descriptor_throws name_mismatch simulated_tracker)
+trident_add_test(roles_test LABEL integration SOURCES roles_test.cpp LIBS trident_kernel)
+add_dependencies(roles_test lax_registration fiducial_registration dicom_cbct_loader implant_planner deviation_report
+    instrument_file simulated_tracker)
 trident_add_test(cli_test LABEL integration SOURCES cli_test.cpp LIBS trident_kernel)
 # Every plugin the build makes must be listed by `trident plugins`.
 get_property(built_plugins GLOBAL PROPERTY TRIDENT_PLUGINS)

@@ -1,11 +1,17 @@
 // trident case status DIR [--json]
 // trident case record DIR STEP FILE [--anatomy A.json]
+// trident case register DIR --image-points A.csv --tracker-points B.csv [--site SITE.json] [--method PLUGIN]
+//                           [--ordered] [--target x,y,z ...]
+//   registers through the site's registration method (as `trident register`) and records the step when the
+//   registration is accepted; a refusal is never recorded.
 //   drives a case's workflow from the command line: each step's result is the JSON another command wrote
 //   (see navigation/case_setup.hpp); recording a step invalidates the steps that depend on it.
 #include <iostream>
 
 #include "commands.hpp"
 #include "trident/config/json_reader.hpp"
+#include "trident/kernel/session.hpp"
+#include "trident/registration/point_io.hpp"
 #include "trident/navigation/case_setup.hpp"
 #include "trident/navigation/workflow.hpp"
 
@@ -54,8 +60,9 @@ void printStatus(const config::Json& j) {
 
 Runner addCaseCommand(CLI::App& app) {
     struct Options {
-        std::string dir, step, file, anatomy;
-        bool json = false;
+        std::string dir, step, file, anatomy, site, method, image, tracker;
+        std::vector<std::string> targets;
+        bool json = false, ordered = false;
     };
     auto opt = std::make_shared<Options>();
     auto* cmd = app.add_subcommand("case", "A case's workflow: load image, plan, calibrate, register, navigate, verify");
@@ -74,8 +81,50 @@ Runner addCaseCommand(CLI::App& app) {
     record->add_option("--anatomy", opt->anatomy, "With plan: the anatomy file (nerve canal) the plan was checked against")
         ->check(CLI::ExistingFile);
     record->add_flag("--json", opt->json, "The case status after recording, as JSON");
-    return [opt, record]() -> int {
+    auto* reg = cmd->add_subcommand("register", "Register through the site's registration method and record the step");
+    reg->add_option("DIR", opt->dir, "Case folder (created when absent)")->required();
+    reg->add_option("--image-points", opt->image, "CSV of the fiducials in the image")->required()->check(CLI::ExistingFile);
+    reg->add_option("--tracker-points", opt->tracker, "CSV of the fiducials touched, reference frame")
+        ->required()
+        ->check(CLI::ExistingFile);
+    reg->add_option("--site", opt->site, "Site file: its registration methods and limits")->check(CLI::ExistingFile);
+    reg->add_option("--method", opt->method, "Registration plugin (one the site offers; default: the site's first)");
+    reg->add_flag("--ordered", opt->ordered, "The tracker points are in the image fiducials' order");
+    reg->add_option("--target", opt->targets, "Point x,y,z (image mm) where the error is predicted; repeatable");
+    reg->add_flag("--json", opt->json, "The case status after recording, as JSON");
+    return [opt, record, reg]() -> int {
         auto wf = nav::CaseWorkflow::open(opt->dir);
+        if (reg->parsed()) {
+            kernel::Session session(opt->site.empty() ? kernel::defaultSite() : kernel::loadSiteConfig(opt->site));
+            const auto& roles = session.roles();
+            RegistrationInput input;
+            input.limits = roles.registrationLimits();
+            input.ordered = opt->ordered;
+            for (const auto& p : registration::readPointsCsv(opt->image)) input.fixed.push_back({frames::kImage, p});
+            for (const auto& p : registration::readPointsCsv(opt->tracker)) input.moving.push_back({frames::kReference, p});
+            for (std::size_t i = 0; i < opt->targets.size(); ++i) {
+                input.targets.push_back(
+                    {frames::kImage, registration::parsePoint(opt->targets[i], "--target " + std::to_string(i + 1))});
+            }
+            const std::string plugin = opt->method.empty() ? roles.defaultRegistrationMethod() : opt->method;
+            const auto result = roles.registration(plugin)->registerPoints(input);
+            if (!result.accepted) {
+                std::cerr << "trident: registration refused (not recorded): " << result.message << "\n";
+                return kBadInput;
+            }
+            const auto j = kernel::registrationJson(result, plugin);
+            nav::checkStepResult(nav::Step::REGISTER, j, "registration by " + plugin);
+            try {
+                wf.complete(nav::Step::REGISTER, j);
+            } catch (const nav::WorkflowRefused& e) {
+                std::cerr << "trident: " << e.what() << "\n";
+                return kBadInput;
+            }
+            if (!opt->json) {
+                std::cout << "recorded register from " << plugin << " (" << result.method << "): RMS "
+                          << result.fre_rms_mm << " mm over " << result.points_used << " points\n";
+            }
+        }
         if (record->parsed()) {
             const auto step = nav::stepFromString(opt->step);
             if (!step) throw ConfigError("STEP", "expected one of " + stepList() + "; got \"" + opt->step + "\"");

@@ -24,6 +24,7 @@ Runner addPlanCommand(CLI::App& app);
 Runner addReportCommand(CLI::App& app);
 Runner addReplayCommand(CLI::App& app);
 Runner addCaseCommand(CLI::App& app);
+Runner addEvaluateCommand(CLI::App& app);
 
 // Subcommands of a parent command: each adds itself under `parent` and returns its runner.
 Runner addCalibrateCamerasCommand(CLI::App& parent);  // calibrate cameras

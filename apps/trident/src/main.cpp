@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
     add(cli::addReportCommand(app));
     add(cli::addReplayCommand(app));
     add(cli::addCaseCommand(app));
+    add(cli::addEvaluateCommand(app));
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

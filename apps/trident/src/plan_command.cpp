@@ -1,5 +1,8 @@
 // trident plan --plan-in P.json | (--implant ID --entry x,y,z --apex x,y,z --series-uid UID)
-//              --volume DICOM_DIR --anatomy A.json [--library F] [--margins M.json] [--out P.json] [--json]
+//              --volume DICOM_DIR --anatomy A.json [--library F] [--margins M.json] [--site SITE.json]
+//              [--out P.json] [--json]
+//   The volume is read by the site's volume_source and the plan checked by its planner (default:
+//   dicom_cbct_loader, implant_planner); --anatomy and --margins are given to the planner.
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -7,15 +10,12 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "trident/kernel/paths.hpp"
-#include "trident/kernel/plugin_registry.hpp"
+#include "trident/kernel/session.hpp"
 #include "trident/planning/plan.hpp"
 #include "trident/planning/plan_file.hpp"
 
 namespace trident::cli {
 namespace {
-
-constexpr const char* kVolumePlugin = "dicom_cbct_loader";
 
 Eigen::Vector3d parsePoint(const std::string& text, const std::string& option) {
     std::vector<double> v;
@@ -38,24 +38,9 @@ Eigen::Vector3d parsePoint(const std::string& text, const std::string& option) {
     return {v[0], v[1], v[2]};
 }
 
-// The plan's series from a DICOM folder, through the bundled dicom_cbct_loader plugin.
-Volume loadVolume(const std::string& path, const std::string& series_uid) {
-    kernel::PluginRegistry registry;
-    kernel::LoadPolicy policy;
-    policy.only = {kVolumePlugin};
-    registry.scan({kernel::bundledPluginDir()}, policy);
-    if (!registry.find(kVolumePlugin)) {
-        std::string why = "not found in " + kernel::bundledPluginDir().string();
-        for (const auto& r : registry.refused()) why = "refused: " + r.reason;
-        throw kernel::PluginError("cannot load the volume: the " + std::string(kVolumePlugin) + " plugin is " + why);
-    }
-    auto source = registry.createVolumeSource(kVolumePlugin);
-    PluginConfig config;
-    config.params_json = nlohmann::json{{"series_uid", series_uid}}.dump();
-    config.source = "--volume";
-    config.pointer = "";
-    source->configure(config);
-    return source->load(path);
+// Where the site's plugins are: the site file, or the bundled plugins with their defaults.
+kernel::SiteConfig siteOf(const std::string& file) {
+    return file.empty() ? kernel::defaultSite() : kernel::loadSiteConfig(file);
 }
 
 std::string severityText(const std::string& s) {
@@ -68,7 +53,7 @@ std::string severityText(const std::string& s) {
 
 Runner addPlanCommand(CLI::App& app) {
     struct Options {
-        std::string plan_in, implant, entry, apex, series_uid, volume, anatomy, library, margins, out;
+        std::string plan_in, implant, entry, apex, series_uid, volume, anatomy, library, margins, site, out;
         bool json = false;
     };
     auto opt = std::make_shared<Options>();
@@ -80,12 +65,14 @@ Runner addPlanCommand(CLI::App& app) {
                                  "Apex direction point x,y,z, image LPS mm; the apex is placed at the catalogue length");
     auto* uid = sub->add_option("--series-uid", opt->series_uid, "Series the new plan is drawn in");
     for (auto* o : {implant, entry, apex, uid}) plan_in->excludes(o);
-    sub->add_option("--volume", opt->volume, "DICOM folder of the series (through the dicom_cbct_loader plugin)")
+    sub->add_option("--volume", opt->volume, "DICOM folder of the series (read by the site's volume_source)")
         ->required();
     sub->add_option("--anatomy", opt->anatomy, "Anatomy JSON: nerve canal, teeth, other implants (image frame)")
         ->required();
     sub->add_option("--library", opt->library, "Implant library JSON (default: the bundled implants/library.json)");
     sub->add_option("--margins", opt->margins, "JSON object of safety margins (nerve_mm, tooth_mm, ...)");
+    sub->add_option("--site", opt->site, "Site file choosing the volume_source and planner plugins")
+        ->check(CLI::ExistingFile);
     sub->add_option("--out", opt->out, "Write the checked plan here");
     sub->add_flag("--json", opt->json, "The checked plan as JSON on stdout");
     return [opt]() -> int {
@@ -108,21 +95,20 @@ Runner addPlanCommand(CLI::App& app) {
         } else {
             plan = pl::loadPlan(opt->plan_in);
         }
-        const auto anatomy = pl::loadAnatomy(opt->anatomy);
-        pl::SafetyMargins margins;
-        if (!opt->margins.empty()) {
-            const auto j = config::readJsonFile(opt->margins);
-            margins = pl::readMargins(config::JsonReader(j, opt->margins));
-        }
+        nlohmann::json planner_params{{"anatomy", std::filesystem::absolute(opt->anatomy).string()}};
+        if (!opt->margins.empty()) planner_params["margins"] = config::readJsonFile(opt->margins);
+        kernel::Session session(siteOf(opt->site));
+        const auto planner = session.roles().planner(planner_params.dump());
 
-        const Volume volume = loadVolume(opt->volume, fresh ? opt->series_uid : plan.series_uid);
+        const nlohmann::json volume_params{{"series_uid", fresh ? opt->series_uid : plan.series_uid}};
+        const Volume volume = session.roles().volumeSource(volume_params.dump())->load(opt->volume);
         if (fresh) {
             ImplantPlan bound;
             bound.series_uid = opt->series_uid;
             pl::requireSameSeries(bound, volume);
             plan = pl::makePlan(volume, *entry_implant, entry_mm, apex_mm);
         }
-        plan = pl::checkPlan(volume, std::move(plan), anatomy, margins);
+        plan = planner->check(volume, std::move(plan));
         if (!opt->out.empty()) pl::savePlan(plan, opt->out);
 
         if (opt->json) {

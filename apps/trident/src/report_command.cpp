@@ -1,18 +1,20 @@
 // trident report --plan P.json --actual A.json --out DIR [--label L] [--plots auto|vtk|svg] [--json]
-// trident report --trials T.json --out DIR [--plots auto|vtk|svg] [--json]
+// trident report --trials T.json --out DIR [--plots auto|vtk|svg] [--site SITE.json] [--json]
+//   The trials are read here; the deviations are computed and the report written by the site's reporter
+//   (default: deviation_report), which is given the series' parameters and --plots.
 #include <cstdio>
 #include <iostream>
 
 #include "commands.hpp"
+#include "trident/deviation/deviation.hpp"
 #include "trident/deviation/input.hpp"
-#include "trident/deviation/report.hpp"
-#include "trident/report_render/report_render.hpp"
+#include "trident/kernel/session.hpp"
 
 namespace trident::cli {
 
 Runner addReportCommand(CLI::App& app) {
     struct Options {
-        std::string plan, actual, trials, out, label, plots = "auto";
+        std::string plan, actual, trials, out, label, site, plots = "auto";
         bool json = false;
     };
     auto opt = std::make_shared<Options>();
@@ -31,6 +33,7 @@ Runner addReportCommand(CLI::App& app) {
     cmd->add_option("--out", opt->out, "Output folder")->required();
     cmd->add_option("--plots", opt->plots, "Plot renderer: auto (VTK, else SVG), vtk (VTK or fail) or svg")
         ->check(CLI::IsMember({"auto", "vtk", "svg"}));
+    cmd->add_option("--site", opt->site, "Site file choosing the reporter plugin")->check(CLI::ExistingFile);
     cmd->add_flag("--json", opt->json, "report.json's content on stdout");
     plan->needs(actual);
     actual->needs(plan);
@@ -53,20 +56,32 @@ Runner addReportCommand(CLI::App& app) {
             series.trials.push_back(dv::makeTrialRecord(label, plan_axis, actual_axis));
             series.parameters = {{"plan", opt->plan}, {"actual", opt->actual}};
         }
-        report_render::RenderOptions render;
-        render.mode = report_render::parsePlotMode(opt->plots, "--plots");
-        const auto plots = report_render::renderPlots(series.trials, render);
-        dv::writeReport(series.trials, opt->out, series.parameters, {}, plots);
+        std::vector<Trial> trials;
+        for (const auto& t : series.trials) {
+            Trial trial;
+            trial.label = t.label;
+            trial.plan.entry_mm = t.planned_entry;
+            trial.plan.apex_mm = t.planned_apex;
+            trial.plan.implant.diameter_mm = t.implant_diameter_mm;
+            trial.actual_entry_mm = t.actual_entry;
+            trial.actual_apex_mm = t.actual_apex;
+            trial.actual_points_mm = t.points;
+            trials.push_back(std::move(trial));
+        }
+        kernel::Session session(opt->site.empty() ? kernel::defaultSite() : kernel::loadSiteConfig(opt->site));
+        const config::Json params{{"parameters", series.parameters}, {"plots", opt->plots}};
+        const auto deviations = session.roles().reporter(params.dump())->report(trials, opt->out);
+        const std::filesystem::path out(opt->out);
+        const auto written = config::readJsonFile(out / "report.json");
         if (opt->json) {
-            std::cout << dv::reportJson(series.trials, series.parameters, plots).dump(2) << "\n";
+            std::cout << written.dump(2) << "\n";
             return kOk;
         }
         std::printf("%-16s %10s %10s %10s %10s\n", "trial", "entry mm", "exit mm", "angle deg", "depth mm");
         std::vector<dv::Deviation> all;
-        for (const auto& t : series.trials) {
-            const auto& d = t.deviation;
-            all.push_back(d);
-            std::printf("%-16s %10.3f %10.3f %10.2f %+10.3f\n", t.label.c_str(), d.entry_mm, d.exit_mm, d.angle_deg,
+        for (const auto& d : deviations) {
+            all.push_back({d.entry_mm, d.exit_mm, d.angle_deg, d.depth_mm});
+            std::printf("%-16s %10.3f %10.3f %10.2f %+10.3f\n", d.label.c_str(), d.entry_mm, d.exit_mm, d.angle_deg,
                         d.depth_mm);
         }
         if (all.size() > 1) {
@@ -78,11 +93,13 @@ Runner addReportCommand(CLI::App& app) {
             std::printf("%-16s %10.3f %10.3f %10.2f %+10.3f\n", "worst", s.entry.max, s.exit.max, s.angle.max,
                         s.depth.max);
         }
-        const std::filesystem::path out(opt->out);
-        std::cout << "plots: " << plots.renderer << " (" << plots.reason << ")\n";
+        const auto plots = written.value("plots", config::Json::object());
+        std::cout << "plots: " << plots.value("renderer", "?") << " (" << plots.value("reason", "") << ")\n";
         std::cout << "wrote " << (out / "report.json").string() << ", " << (out / "report.csv").string() << ", "
                   << (out / "report.html").string();
-        for (const auto& f : plots.figures) std::cout << ", " << (out / f.file).string();
+        for (const auto& f : plots.value("files", config::Json::array())) {
+            if (f.is_string()) std::cout << ", " << (out / f.get<std::string>()).string();
+        }
         std::cout << "\n";
         std::cout.flush();
         return kOk;

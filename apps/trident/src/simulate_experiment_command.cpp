@@ -1,4 +1,6 @@
-// trident simulate experiment [--config F] [--trials N] [--seed S] [--budget] [--plots auto|vtk|svg] [--json] --out DIR
+// trident simulate experiment [--config F] [--trials N] [--seed S] [--budget] [--plots auto|vtk|svg]
+//                            [--site SITE.json] [--json] --out DIR
+//   The plan check and the registration go through the site's planner and registration plugins.
 #include <unistd.h>
 
 #include <iomanip>
@@ -6,13 +8,14 @@
 
 #include "commands.hpp"
 #include "trident/experiment/experiment.hpp"
+#include "trident/kernel/session.hpp"
 #include "trident/report_render/report_render.hpp"
 
 namespace trident::cli {
 
 Runner addSimulateExperimentCommand(CLI::App& parent) {
     struct Options {
-        std::string config, out, plots = "auto";
+        std::string config, out, site, plots = "auto";
         int trials = -1;
         std::int64_t seed = -1;
         bool budget = false, json = false, quiet = false;
@@ -27,6 +30,8 @@ Runner addSimulateExperimentCommand(CLI::App& parent) {
     cmd->add_flag("--budget", opt->budget, "Also run with one error source off at a time (error budget)");
     cmd->add_option("--plots", opt->plots, "Report plot renderer: auto (VTK, else SVG), vtk (VTK or fail) or svg")
         ->check(CLI::IsMember({"auto", "vtk", "svg"}));
+    cmd->add_option("--site", opt->site, "Site file choosing the planner and registration plugins")
+        ->check(CLI::ExistingFile);
     cmd->add_flag("--json", opt->json, "Print report.json on stdout");
     cmd->add_flag("--quiet", opt->quiet, "No progress on stderr");
     return [opt]() -> int {
@@ -46,13 +51,15 @@ Runner addSimulateExperimentCommand(CLI::App& parent) {
             }
             last_stage = stage;
         };
+        kernel::Session session(opt->site.empty() ? kernel::defaultSite() : kernel::loadSiteConfig(opt->site));
         std::vector<experiment::BudgetLine> budget;
         experiment::ExperimentResult result;
+        const auto logs = std::filesystem::path(opt->out) / "logs";
         if (opt->budget) {
-            budget = experiment::runBudget(config, progress, std::filesystem::path(opt->out) / "logs");
+            budget = experiment::runBudget(config, progress, logs, &session.roles());
             result = budget.front().result;
         } else {
-            result = experiment::runExperiment(config, progress, std::filesystem::path(opt->out) / "logs");
+            result = experiment::runExperiment(config, progress, logs, &session.roles());
         }
         if (!opt->quiet && tty) std::cerr << "\n";
         const auto plots = report_render::renderPlots(experiment::trialRecords(result), render);

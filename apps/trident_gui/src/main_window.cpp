@@ -107,6 +107,7 @@ struct MainWindow::Pages {
     QLabel* axis_drill = nullptr;
     QPushButton* axis_drill_button = nullptr;
     // Register
+    QComboBox* method = nullptr;  // the site's point registration methods
     QTableWidget* fiducials = nullptr;
     QLabel* registration = nullptr;
     std::array<QDoubleSpinBox*, 3> landmark{};  // verification landmark, image frame
@@ -135,14 +136,13 @@ MainWindow::MainWindow(std::unique_ptr<TrackingService> tracking, const std::fil
     live_touches_ = std::make_unique<LiveTouches>(tracking_->instrumentTool(), tracking_->referenceTool());
     buildUi();
     try {
-        case_ = std::make_unique<CaseModel>(case_dir);
-        const auto& limits = tracking_->site().registration;
-        RegistrationLimits r;
-        r.max_fre_mm = limits.max_fre_mm.value_or(r.max_fre_mm);
-        r.max_fiducial_error_mm = limits.max_fiducial_error_mm.value_or(r.max_fiducial_error_mm);
-        r.max_verification_error_mm = limits.max_verification_error_mm.value_or(r.max_verification_error_mm);
-        case_->setRegistrationLimits(r);
+        const auto& roles = tracking_->session().roles();
+        case_ = std::make_unique<CaseModel>(case_dir, &roles);
+        case_->setRegistrationLimits(roles.registrationLimits());
+        for (const auto& m : case_->registrationMethods()) pages_->method->addItem(QString::fromStdString(m));
+        pages_->method->setCurrentText(QString::fromStdString(case_->registrationMethod()));
         const auto problems = case_->restore();
+        pages_->method->setCurrentText(QString::fromStdString(case_->registrationMethod()));
         for (const auto& p : problems) say(QString::fromStdString("could not restore " + p), true);
         if (case_->image()) onImageLoaded();
         if (case_->plan()) onPlanChanged();
@@ -572,6 +572,22 @@ void MainWindow::buildUi() {
                                 "Redo a point by selecting it and collecting again.", page);
         info->setWordWrap(true);
         v->addWidget(info);
+        auto* method_row = new QHBoxLayout;
+        method_row->addWidget(new QLabel("Registration method (site):", page));
+        P.method = new QComboBox(page);
+        P.method->setObjectName("registrationMethod");
+        method_row->addWidget(P.method, 1);
+        v->addLayout(method_row);
+        connect(P.method, &QComboBox::currentTextChanged, this, [this](const QString& name) {
+            if (!case_ || name.isEmpty() || name.toStdString() == case_->registrationMethod()) return;
+            try {
+                case_->setRegistrationMethod(name.toStdString());
+                spdlog::info("registration method: {}", name.toStdString());
+                onRegistrationChanged();
+            } catch (const std::exception& e) {
+                say(e.what(), true);
+            }
+        });
         P.fiducials = new QTableWidget(0, 3, page);
         P.fiducials->setObjectName("fiducialTable");
         P.fiducials->setHorizontalHeaderLabels({"Image position (mm)", "Collected", "FRE (mm)"});
@@ -1045,7 +1061,7 @@ void MainWindow::onRegistrationChanged() {
     if (reg.result) {
         QString text = QString("FRE RMS %1 mm over %2 of %3 fiducials (limit %4 mm); predicted TRE at the apex %5 mm")
                            .arg(fmt(reg.result->fre_rms_mm, 3))
-                           .arg(reg.result->used.size())
+                           .arg(reg.result->points_used)
                            .arg(reg.result->fre_mm.size())
                            .arg(fmt(case_->registrationLimits().max_fre_mm, 2))
                            .arg(fmt(reg.predicted_tre_mm, 3));
@@ -1182,7 +1198,7 @@ void MainWindow::refresh() {
     // And from a verification landmark beyond the limit, until the registration is redone.
     if (case_ && !case_->registration().checks.empty() && case_->registration().checks.back().alarm) alarm = true;
     alarm_sound_->setActive(alarm);
-    const registration::PairedResult* reg =
+    const RegistrationResult* reg =
         case_ && case_->registration().result ? &*case_->registration().result : nullptr;
     // The drill in the image frame: only from fresh, usable poses of both tools.
     std::optional<DrillPose> drill;

@@ -29,7 +29,7 @@ bool parseDecimal(const std::string& text, Written& out);
 struct Frame {
     std::filesystem::path file;
     int frame = 0;     // index inside its file
-    int instance = 0;  // InstanceNumber (ties in sorting)
+    std::int64_t instance = 0;  // InstanceNumber (ties in sorting); x 100000 + frame for a multi-frame file
     bool has_geometry = false;
     std::string geometry_problem;
     Eigen::Vector3d position = Eigen::Vector3d::Zero();                       // ImagePositionPatient

@@ -236,6 +236,18 @@ Volume loadSeries(const fs::path& dir, const std::string& series_uid, const Load
     return v;
 }
 
+namespace {
+// DICOM text is often ISO 8859 (SpecificCharacterSet ISO_IR 100 and others), not UTF-8, and dump()
+// throws on invalid UTF-8: every string of the JSON gets its invalid bytes replaced by U+FFFD.
+void makeUtf8(nlohmann::json& j) {
+    if (j.is_string()) {
+        j = nlohmann::json::parse(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+    } else if (j.is_structured()) {
+        for (auto& e : j) makeUtf8(e);
+    }
+}
+}  // namespace
+
 nlohmann::json toJson(const SeriesInfo& s) {
     const auto v3 = [](const auto& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
     nlohmann::json j{{"study_uid", s.study_uid},
@@ -263,6 +275,7 @@ nlohmann::json toJson(const SeriesInfo& s) {
     j["warnings"] = s.warnings;
     j["loadable"] = s.refusal.empty();
     j["refusal"] = s.refusal.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.refusal);
+    makeUtf8(j);
     return j;
 }
 
@@ -270,6 +283,7 @@ nlohmann::json toJson(const FolderScan& scan) {
     nlohmann::json j{{"series", nlohmann::json::array()}, {"skipped", nlohmann::json::array()}};
     for (const auto& s : scan.series) j["series"].push_back(toJson(s));
     for (const auto& f : scan.skipped) j["skipped"].push_back({{"file", f.file.string()}, {"reason", f.reason}});
+    makeUtf8(j["skipped"]);
     return j;
 }
 

@@ -11,7 +11,10 @@ ExperimentConfig readConfig(const config::JsonReader& r) {
                     "registration_ideal", "touch_error_mm", "image_fle_scale", "touch_frames", "operator_on",
                     "tremor_mm", "tremor_deg", "jitter_mm", "operator_gain", "approach_frames", "drill_frames",
                     "head_motion_mm", "head_motion_deg", "blocked_fraction", "blocked_camera", "hole_points",
-                    "hole_measurement_sigma_mm", "triangular_rig", "in_bone_tremor_scale"});
+                    "hole_measurement_sigma_mm", "triangular_rig", "in_bone_tremor_scale", "registration",
+                    "trace_noise_mm", "trace_points_per_tooth", "trace_outlier_fraction", "landmark_touch_error_mm",
+                    "measure", "postop_voxel_mm", "postop_noise_hu", "postop_streak_hu", "postop_rotation_deg",
+                    "postop_shift_mm"});
     ExperimentConfig c;
     const auto integer = [&](const char* k, int fallback, int lo, int hi) {
         return static_cast<int>(r.optionalInteger(k, fallback, lo, hi));
@@ -31,10 +34,18 @@ ExperimentConfig readConfig(const config::JsonReader& r) {
     if (c.long_drill_mm <= c.short_drill_mm) r.fail("long_drill_mm", "must be longer than short_drill_mm");
     c.voxel_mm = r.optionalNumber("voxel_mm", c.voxel_mm, 0.1, 1.0);
     c.implant_id = r.optionalString("implant_id").value_or(c.implant_id);
+    c.registration = r.optionalString("registration").value_or(c.registration);
+    if (c.registration != "fiducial" && c.registration != "trace")
+        r.fail("registration", "expected fiducial or trace, got '" + c.registration + "'");
     c.registration_ideal = r.optionalBool("registration_ideal", c.registration_ideal);
     c.touch_error_mm = r.optionalNumber("touch_error_mm", c.touch_error_mm, 0, 5);
     c.image_fle_scale = r.optionalNumber("image_fle_scale", c.image_fle_scale, 0, 20);
     c.touch_frames = integer("touch_frames", c.touch_frames, 1, 100);
+    c.trace_noise_mm = r.optionalNumber("trace_noise_mm", c.trace_noise_mm, 0, 2);
+    // At least 100 points over the 4 teeth after trimming (the trace method's minimum).
+    c.trace_points_per_tooth = integer("trace_points_per_tooth", c.trace_points_per_tooth, 30, 2000);
+    c.trace_outlier_fraction = r.optionalNumber("trace_outlier_fraction", c.trace_outlier_fraction, 0, 0.5);
+    c.landmark_touch_error_mm = r.optionalNumber("landmark_touch_error_mm", c.landmark_touch_error_mm, 0, 5);
     c.operator_on = r.optionalBool("operator_on", c.operator_on);
     c.tremor_mm = r.optionalNumber("tremor_mm", c.tremor_mm, 0, 5);
     c.tremor_deg = r.optionalNumber("tremor_deg", c.tremor_deg, 0, 10);
@@ -51,6 +62,14 @@ ExperimentConfig readConfig(const config::JsonReader& r) {
         r.fail("blocked_camera", "expected left, middle or right, got '" + c.blocked_camera + "'");
     c.hole_points = integer("hole_points", c.hole_points, 3, 10000);
     c.hole_measurement_sigma_mm = r.optionalNumber("hole_measurement_sigma_mm", c.hole_measurement_sigma_mm, 0, 2);
+    c.measure = r.optionalString("measure").value_or(c.measure);
+    if (c.measure != "true_path" && c.measure != "postop_ct")
+        r.fail("measure", "expected true_path or postop_ct, got '" + c.measure + "'");
+    c.postop_voxel_mm = r.optionalNumber("postop_voxel_mm", c.postop_voxel_mm, 0.1, 2.0);
+    c.postop_noise_hu = r.optionalNumber("postop_noise_hu", c.postop_noise_hu, 0, 500);
+    c.postop_streak_hu = r.optionalNumber("postop_streak_hu", c.postop_streak_hu, 0, 3000);
+    c.postop_rotation_deg = r.optionalNumber("postop_rotation_deg", c.postop_rotation_deg, 0, 30);
+    c.postop_shift_mm = r.optionalNumber("postop_shift_mm", c.postop_shift_mm, 0, 30);
     c.rig.triangular = r.optionalBool("triangular_rig", false);
     return c;
 }
@@ -83,10 +102,15 @@ config::Json toJson(const ExperimentConfig& c) {
             {"mounted_drill_mm", c.mounted_drill_mm},
             {"voxel_mm", c.voxel_mm},
             {"implant_id", c.implant_id},
+            {"registration", c.registration},
             {"registration_ideal", c.registration_ideal},
             {"touch_error_mm", c.touch_error_mm},
             {"image_fle_scale", c.image_fle_scale},
             {"touch_frames", c.touch_frames},
+            {"trace_noise_mm", c.trace_noise_mm},
+            {"trace_points_per_tooth", c.trace_points_per_tooth},
+            {"trace_outlier_fraction", c.trace_outlier_fraction},
+            {"landmark_touch_error_mm", c.landmark_touch_error_mm},
             {"operator_on", c.operator_on},
             {"tremor_mm", c.tremor_mm},
             {"tremor_deg", c.tremor_deg},
@@ -100,7 +124,13 @@ config::Json toJson(const ExperimentConfig& c) {
             {"blocked_fraction", c.blocked_fraction},
             {"blocked_camera", c.blocked_camera},
             {"hole_points", c.hole_points},
-            {"hole_measurement_sigma_mm", c.hole_measurement_sigma_mm}};
+            {"hole_measurement_sigma_mm", c.hole_measurement_sigma_mm},
+            {"measure", c.measure},
+            {"postop_voxel_mm", c.postop_voxel_mm},
+            {"postop_noise_hu", c.postop_noise_hu},
+            {"postop_streak_hu", c.postop_streak_hu},
+            {"postop_rotation_deg", c.postop_rotation_deg},
+            {"postop_shift_mm", c.postop_shift_mm}};
 }
 
 Stats statsOf(const std::vector<double>& v) {

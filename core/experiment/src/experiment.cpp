@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <memory>
 #include <random>
+#include <tuple>
 
 #include "trident/camera/simulated_rig.hpp"
 #include "trident/camera_calibration/board_target.hpp"
@@ -20,15 +21,17 @@
 #include "trident/instrument_calibration/pivot.hpp"
 #include "trident/instrument_calibration/pivot_simulator.hpp"
 #include "trident/kernel/paths.hpp"
+#include "trident/kernel/session.hpp"
 #include "trident/navigation/navigator.hpp"
 #include "trident/navigation/session_log.hpp"
 #include "trident/phantom/phantom.hpp"
+#include "trident/phantom/postop.hpp"
+#include "trident/phantom/trace.hpp"
 #include "trident/planning/anatomy.hpp"
 #include "trident/planning/implant_library.hpp"
 #include "trident/planning/plan.hpp"
 #include "trident/registration/beads.hpp"
 #include "trident/registration/layout.hpp"
-#include "trident/registration/paired.hpp"
 #include "trident/tracking/pipeline.hpp"
 
 namespace trident::experiment {
@@ -240,14 +243,253 @@ InstrumentModel calibrateInstrument(const ExperimentConfig& c, Bench& bench, con
 
 Vector3d tipWorld(const Isometry3d& pose, const Vector3d& tip) { return pose * tip; }
 
+// The calibrated tip held on `at_image` (true image frame) + `touch_error` for touch_frames tracked frames while
+// the head moves: each frame the tip relative to the tracked reference template, composed as the navigator
+// composes it (the poses with their frames, the tip in the tool's frame). Frames without both tools are skipped.
+std::vector<Vector3d> touchPoint(const ExperimentConfig& c, Bench& bench, const World& world,
+                                 const InstrumentModel& instrument, const Vector3d& at_image,
+                                 const Vector3d& touch_error, std::mt19937_64& rng) {
+    const auto hp_def = simulation::defaultHandpiece();
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<Vector3d> samples;
+    for (int f = 0; f < c.touch_frames; ++f) {
+        const double t = bench.time();
+        const Isometry3d ref = world.referenceToWorld(t);
+        const Vector3d at = world.imageToWorld(t) * at_image + touch_error;
+        const Isometry3d hp = handpieceFacing(hp_def.axis->normalized(),
+                                              (Vector3d(0, 0.3, 1) + 0.2 * Vector3d(u(rng), u(rng), 0)).normalized(),
+                                              *hp_def.tip, at);
+        const auto frame = bench.track(&hp, &ref);
+        const auto* h = tool(frame, hp_def.name);
+        const auto* r = tool(frame, "reference");
+        if (!h || !r) continue;
+        const RigidTransform tool_to_reference = navigation::instrumentToReference(*r->pose, *h->pose, "reference");
+        samples.push_back((tool_to_reference * FramedPoint{hp_def.name, instrument.tip_mm}).p);
+    }
+    return samples;
+}
+
+Vector3d meanOf(const std::vector<Vector3d>& v) {
+    Vector3d sum = Vector3d::Zero();
+    for (const auto& p : v) sum += p;
+    return sum / static_cast<double>(v.size());
+}
+
+struct TrialRegistration {
+    RegistrationResult result;
+    double tracker_noise_mm = 0;  // trace: the per-frame tip noise (per axis) measured on the landmark touches
+};
+
+// Fiducial registration: every bead touched in the layout's order, paired with the beads found in the CBCT.
+TrialRegistration registerByFiducials(const ExperimentConfig& c, Bench& bench, const World& world,
+                                      const InstrumentModel& instrument, const std::vector<Vector3d>& true_fiducials,
+                                      const std::vector<Vector3d>& found_fiducials, const ImplantPlan& plan,
+                                      RegistrationMethod& method, const kernel::PatientRoles* roles, int trial,
+                                      std::mt19937_64& rng, const Progress& progress) {
+    RegistrationInput in;
+    in.ordered = true;  // the operator touches the beads in the layout's order
+    in.limits = roles->registrationLimits();
+    for (std::size_t k = 0; k < true_fiducials.size(); ++k) {
+        if (progress) progress("trial " + std::to_string(trial + 1) + ": touching fiducials", static_cast<int>(k),
+                               static_cast<int>(true_fiducials.size()));
+        const Vector3d touch_error = randomVector(rng, c.touch_error_mm);
+        const auto samples = touchPoint(c, bench, world, instrument, true_fiducials[k], touch_error, rng);
+        if (samples.empty()) continue;
+        in.fixed.push_back({frames::kImage, found_fiducials[k]});
+        in.moving.push_back({frames::kReference, meanOf(samples)});
+    }
+    in.targets = {{frames::kImage, plan.entry_mm}, {frames::kImage, plan.apex_mm}};
+    return {method.registerPoints(in), 0.0};
+}
+
+// Trace registration. The three cusp-tip landmarks (picked in the CBCT at their true image positions) are
+// touched through the tracker bench like the fiducials. The trace itself (hundreds of points, one frame
+// each) is not rendered: each point of the held-out generator (phantom::simulateTrace: the tip on the
+// analytic crowns with trace_noise_mm, in the true reference frame) is measured through the calibrated
+// instrument (the true handpiece pose that puts the true tip there, the calibrated tip read off it), plus
+// Gaussian noise of the per-frame tip noise measured on the landmark touches.
+TrialRegistration registerByTrace(const ExperimentConfig& c, Bench& bench, const World& world,
+                                  const InstrumentModel& instrument, const phantom::Phantom& ph,
+                                  const ImplantPlan& plan, RegistrationMethod& method, const kernel::PatientRoles* roles,
+                                  int trial, std::mt19937_64& rng, const Progress& progress) {
+    phantom::TraceSimulationOptions to;
+    to.points_per_tooth = c.trace_points_per_tooth;
+    to.noise_mm = c.trace_noise_mm;
+    to.outlier_fraction = c.trace_outlier_fraction;
+    to.landmark_noise_mm = 0.0;  // the landmarks are touched through the bench below
+    to.seed = c.seed * 7877ULL + static_cast<std::uint64_t>(trial);
+    to.reference_to_image = world.reference_to_image;
+    const auto trace = phantom::simulateTrace(ph.truth, to);
+
+    RegistrationInput in;
+    in.limits = roles->registrationLimits();
+    in.ordered = true;
+    double ss = 0;
+    int dof = 0;
+    for (std::size_t k = 0; k < trace.landmarks_image.size(); ++k) {
+        if (progress) progress("trial " + std::to_string(trial + 1) + ": touching landmarks", static_cast<int>(k),
+                               static_cast<int>(trace.landmarks_image.size()));
+        const Vector3d touch_error = randomVector(rng, c.landmark_touch_error_mm);
+        const auto samples = touchPoint(c, bench, world, instrument, trace.landmarks_image[k], touch_error, rng);
+        if (samples.empty()) continue;
+        const Vector3d mean = meanOf(samples);
+        for (const auto& p : samples) ss += (p - mean).squaredNorm();
+        dof += 3 * (static_cast<int>(samples.size()) - 1);
+        in.fixed.push_back({frames::kImage, trace.landmarks_image[k]});
+        in.moving.push_back({frames::kReference, mean});
+    }
+    const double tracker_noise = dof > 0 ? std::sqrt(ss / dof) : 0.0;
+
+    if (progress) progress("trial " + std::to_string(trial + 1) + ": tracing the teeth", 0, 1);
+    const auto hp_def = simulation::defaultHandpiece();
+    const Isometry3d ref = world.referenceToWorld(bench.time());
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (const auto& p : trace.points_reference) {
+        const Isometry3d hp = handpieceFacing(hp_def.axis->normalized(),
+                                              (Vector3d(0, 0.3, 1) + 0.2 * Vector3d(u(rng), u(rng), 0)).normalized(),
+                                              *hp_def.tip, ref * p);
+        const Vector3d read = ref.inverse() * hp * instrument.tip_mm;
+        in.trace.push_back({frames::kReference, read + randomVector(rng, tracker_noise)});
+    }
+    in.volume = &ph.volume;
+    in.targets = {{frames::kImage, plan.entry_mm}, {frames::kImage, plan.apex_mm}};
+    return {method.registerPoints(in), tracker_noise};
+}
+
+// The first of the site's registration methods whose input kind is `kind` ("points", "trace").
+std::pair<std::string, std::shared_ptr<RegistrationMethod>> registrationMethodOf(const kernel::PatientRoles& roles,
+                                                                                 const std::string& kind,
+                                                                                 const std::string& registration) {
+    std::string offered;
+    for (const auto& name : roles.registrationMethods()) {
+        auto method = roles.registration(name);
+        if (method->inputKind() == kind) return {name, method};
+        offered += (offered.empty() ? "" : ", ") + name + " (input '" + method->inputKind() + "')";
+    }
+    throw ConfigError("experiment: registration",
+                      "\"" + registration + "\" needs a registration method of input kind '" + kind +
+                          "', and the site offers none (" + (offered.empty() ? "no method loaded" : offered) + ")");
+}
+
+config::Json registrationStep(const ExperimentConfig& c, const std::string& plugin) {
+    if (c.registration_ideal) return {{"method", "ideal"}, {"note", "the true reference -> image transform"}};
+    if (c.registration == "fiducial") {
+        return {{"method", "fiducial"},
+                {"plugin", plugin},
+                {"input_kind", "points"},
+                {"touches", "every bead of the U-tube touched with the calibrated tip, each tracked for touch_frames "
+                            "rendered frames"}};
+    }
+    const phantom::TraceSimulationOptions defaults;
+    return {{"method", "trace"},
+            {"plugin", plugin},
+            {"input_kind", "trace"},
+            {"teeth", defaults.teeth},
+            {"points_per_tooth", c.trace_points_per_tooth},
+            {"landmark_teeth", defaults.landmark_teeth},
+            {"landmarks", "cusp tips picked in the CBCT at their true positions, touched with the calibrated tip "
+                          "(landmark_touch_error_mm), each tracked for touch_frames rendered frames"},
+            {"trace_points", "not rendered: phantom::simulateTrace's points (trace_noise_mm on the analytic crowns, "
+                             "true reference frame) read through the calibrated tip of the handpiece pose that puts "
+                             "the true tip there, plus Gaussian noise of the per-frame tip noise measured on the "
+                             "landmark touches (tracker_noise_mm per trial)"}};
+}
+
+// The post-op CBCT of the drilled phantom (the implant along the true path: `actual_entry` -> `actual_apex`,
+// pre-op image frame), repositioned in the scanner, and the site's evaluator's deviations from it. The
+// repositioning comes from its own seed, so the trial's drilling does not depend on `measure`.
+TrialOutcome::Measured measurePostop(const ExperimentConfig& c, const phantom::PhantomOptions& preop_options,
+                                     const Volume& preop, const ImplantPlan& plan, double diameter_mm,
+                                     const Vector3d& actual_entry, const Vector3d& actual_apex,
+                                     PostopEvaluator& evaluator, int trial) {
+    const auto started = std::chrono::steady_clock::now();
+    TrialOutcome::Measured m;
+    std::mt19937_64 rng(c.seed * 2654435761ULL + 17ULL * static_cast<std::uint64_t>(trial) + 5ULL);
+    std::normal_distribution<double> n01(0.0, 1.0);
+    const Vector3d axis = Vector3d(n01(rng), n01(rng), n01(rng)).normalized();
+    const Vector3d shift = Vector3d(n01(rng), n01(rng), n01(rng)).normalized() * c.postop_shift_mm;
+    phantom::PostopOptions o;
+    o.seed = c.seed * 1009ULL + static_cast<std::uint64_t>(trial);
+    o.voxel_mm = c.postop_voxel_mm;
+    o.noise_hu = c.postop_noise_hu;
+    o.streak_hu = c.postop_streak_hu;
+    o.postop_to_preop = Eigen::Translation3d(shift) * Eigen::AngleAxisd(c.postop_rotation_deg * kDeg, axis);
+    // The small field of view centred on the implant region, 2 mm off at random.
+    const Vector3d centre = 0.5 * (plan.entry_mm + plan.apex_mm) + 2.0 * Vector3d(n01(rng), n01(rng), n01(rng)).normalized();
+    o.fov_centre_mm = o.postop_to_preop.inverse() * centre;
+    if ((actual_apex - actual_entry).norm() < 0.5) {
+        m.refusal = "NO_HOLE";
+        m.message = "the drilled path is shorter than 0.5 mm: there is no implant to scan";
+        return m;
+    }
+    const auto postop = phantom::generatePostopPhantom(preop_options, {actual_entry, actual_apex, diameter_mm}, o);
+    const auto e = evaluator.evaluate(preop, postop.volume, plan, {});
+    m.accepted = e.accepted;
+    m.refusal = e.refusal;
+    m.message = e.message;
+    m.entry_mm = e.entry_mm;
+    m.exit_mm = e.exit_mm;
+    m.angle_deg = e.angle_deg;
+    m.depth_mm = e.depth_mm;
+    if (e.accepted) {
+        const auto& truth = postop.truth;
+        const Isometry3d& found = e.postop_to_preop.matrix();
+        m.registration_error_mm = std::max((found * truth.entry_postop_mm - truth.entry_preop_mm).norm(),
+                                           (found * truth.apex_postop_mm - truth.apex_preop_mm).norm());
+        m.entry_error_mm = (e.actual_entry_mm - truth.entry_preop_mm).norm();
+        m.apex_error_mm = (e.actual_apex_mm - truth.apex_preop_mm).norm();
+    }
+    m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return m;
+}
+
+ExperimentResult::Measurement summariseMeasurement(const std::vector<TrialOutcome>& trials) {
+    std::vector<double> entry, exit, angle, entry_error, exit_error, angle_error;
+    ExperimentResult::Measurement s;
+    for (const auto& t : trials) {
+        if (!t.measured || !t.measured->accepted) {
+            ++s.refused;
+            continue;
+        }
+        entry.push_back(t.measured->entry_mm);
+        exit.push_back(t.measured->exit_mm);
+        angle.push_back(t.measured->angle_deg);
+        entry_error.push_back(std::abs(t.measured->entry_mm - t.entry_mm));
+        exit_error.push_back(std::abs(t.measured->exit_mm - t.exit_mm));
+        angle_error.push_back(std::abs(t.measured->angle_deg - t.angle_deg));
+    }
+    s.entry = statsOf(entry);
+    s.exit = statsOf(exit);
+    s.angle = statsOf(angle);
+    s.entry_error = statsOf(entry_error);
+    s.exit_error = statsOf(exit_error);
+    s.angle_error = statsOf(angle_error);
+    return s;
+}
+
 }  // namespace
 
 ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progress,
-                               const std::filesystem::path& log_dir) {
+                               const std::filesystem::path& log_dir, const kernel::PatientRoles* roles) {
     const auto started = std::chrono::steady_clock::now();
+    std::unique_ptr<kernel::Session> own_session;
+    if (!roles) {
+        own_session = std::make_unique<kernel::Session>(kernel::defaultSite());
+        roles = &own_session->roles();
+    }
     ExperimentResult result;
     result.config = c;
     result.steps = config::Json::object();
+    // The site's plugins first, so that a site without them fails before the rendering starts: the first
+    // registration method of the input kind the experiment's registration needs, the post-op evaluator.
+    std::string registration_plugin = "(none: ideal)";
+    std::shared_ptr<RegistrationMethod> registration_method;
+    if (!c.registration_ideal) {
+        std::tie(registration_plugin, registration_method) =
+            registrationMethodOf(*roles, c.registration == "trace" ? "trace" : "points", c.registration);
+    }
+    std::shared_ptr<PostopEvaluator> evaluator;
+    if (c.measure == "postop_ct") evaluator = roles->postopEvaluator();
 
     const camera::CameraRig true_rig = camera::makeSimulatedRig(c.rig);
     const camera::CameraRig rig = calibrateCameras(c, true_rig, result.steps, progress);
@@ -289,7 +531,7 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
     anatomy.nerve_canal_mm = truth.canal_path_mm;
     anatomy.nerve_canal_radius_mm = truth.canal_radius_mm;
     for (const auto& t : truth.teeth) anatomy.teeth.push_back({t.fdi, t.crown_mm, t.apex_mm, t.radius_mm});
-    plan = planning::checkPlan(ph.volume, plan, anatomy);
+    plan = roles->planner(config::Json{{"anatomy", planning::anatomyToJson(anatomy)}}.dump())->check(ph.volume, plan);
     config::Json findings = config::Json::array();
     for (const auto& f : plan.findings)
         findings.push_back({{"name", f.name}, {"severity", f.severity}, {"message", f.message}, {"value", f.value}});
@@ -299,6 +541,7 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
                             {"entry_mm", {plan.entry_mm.x(), plan.entry_mm.y(), plan.entry_mm.z()}},
                             {"apex_mm", {plan.apex_mm.x(), plan.apex_mm.y(), plan.apex_mm.z()}},
                             {"findings", findings}};
+    result.steps["registration"] = registrationStep(c, registration_plugin);
     const navigation::PlannedAxis planned{plan.entry_mm, plan.apex_mm};
     const Vector3d plan_dir = planned.direction();
 
@@ -326,44 +569,31 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
 
         TrialOutcome out;
         out.index = trial;
-        // Step 4: touch every fiducial with the calibrated tip; positions relative to the reference template.
-        std::vector<Vector3d> touched;
-        std::vector<Vector3d> image_points;
-        for (std::size_t k = 0; k < truth.fiducials_mm.size() && !c.registration_ideal; ++k) {
-            if (progress) progress("trial " + std::to_string(trial + 1) + ": touching fiducials", static_cast<int>(k),
-                                   static_cast<int>(truth.fiducials_mm.size()));
-            const Vector3d touch_img = truth.fiducials_mm[k];
-            const Vector3d touch_error = randomVector(rng, c.touch_error_mm);
-            Vector3d sum = Vector3d::Zero();
-            int n = 0;
-            for (int f = 0; f < c.touch_frames; ++f) {
-                const double t = bench.time();
-                const Isometry3d ref = world.referenceToWorld(t);
-                const Vector3d at = world.imageToWorld(t) * touch_img + touch_error;
-                const Isometry3d hp = handpieceFacing(true_axis, (Vector3d(0, 0.3, 1) + 0.2 * Vector3d(u(rng), u(rng), 0)).normalized(),
-                                                      true_tip, at);
-                const auto frame = bench.track(&hp, &ref);
-                const auto* h = tool(frame, hp_def.name);
-                const auto* r = tool(frame, "reference");
-                if (!h || !r) continue;
-                // The touch as the navigator composes it: the poses with their frames, the tip in the tool's frame.
-                const RigidTransform tool_to_reference = navigation::instrumentToReference(*r->pose, *h->pose, "reference");
-                sum += (tool_to_reference * FramedPoint{hp_def.name, instrument.tip_mm}).p;
-                ++n;
-            }
-            if (n == 0) continue;
-            touched.push_back(sum / n);
-            image_points.push_back(ordered.centers_mm[k]);
-        }
+        // Step 4: the registration the site's method computes from tracked touches (or the truth when ideal).
         RigidTransform reference_to_image(frames::kReference, frames::kImage, world.reference_to_image);
         if (!c.registration_ideal) {
-            registration::PairedOptions ro;
-            ro.ordered = true;  // the operator touches the beads in the layout's order
-            const auto reg = registration::registerPoints(image_points, touched, {plan.entry_mm, plan.apex_mm}, ro,
-                                                          frames::kImage, frames::kReference);
+            const auto reg_started = std::chrono::steady_clock::now();
+            const TrialRegistration tr =
+                c.registration == "trace"
+                    ? registerByTrace(c, bench, world, instrument, ph, plan, *registration_method, roles, trial, rng, progress)
+                    : registerByFiducials(c, bench, world, instrument, truth.fiducials_mm, ordered.centers_mm, plan,
+                                          *registration_method, roles, trial, rng, progress);
+            const auto& reg = tr.result;
+            if (!reg.accepted) {
+                throw Error("trial " + std::to_string(trial + 1) + ": the " + c.registration + " registration (" +
+                            registration_plugin + ") was refused" + (reg.refusal.empty() ? "" : " (" + reg.refusal + ")") +
+                            ": " + reg.message);
+            }
             reference_to_image = reg.moving_to_fixed;
+            out.registration = c.registration;
             out.registration_fre_mm = reg.fre_rms_mm;
             out.predicted_tre_mm = reg.predicted_tre_mm.empty() ? 0.0 : reg.predicted_tre_mm.back();
+            out.surface_rms_mm = reg.surface_rms_mm;
+            out.points_used = reg.points_used;
+            out.points_rejected = reg.points_rejected;
+            out.tracker_noise_mm = tr.tracker_noise_mm;
+            out.registration_seconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - reg_started).count();
         }
         out.true_tre_mm =
             (reference_to_image.matrix() * (world.reference_to_image.inverse() * plan.apex_mm) - plan.apex_mm).norm();
@@ -471,6 +701,13 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
         exits.push_back(d.exit_mm);
         angles.push_back(d.angle_deg);
         depths.push_back(std::abs(d.depth_mm));
+        // Step 8 (measure == "postop_ct"): the same deviations as the paper measured them, from a post-op CBCT
+        // of the phantom with the implant along the true path, through the site's post-op evaluator.
+        if (evaluator) {
+            if (progress) progress("trial " + std::to_string(trial + 1) + ": post-op CBCT", 0, 1);
+            out.measured = measurePostop(c, po, ph.volume, plan, implant.spec.diameter_mm, actual_entry, actual_apex,
+                                         *evaluator, trial);
+        }
         result.trials.push_back(out);
         if (progress) progress("trials", trial + 1, c.trials);
     }
@@ -478,12 +715,13 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
     result.exit = statsOf(exits);
     result.angle = statsOf(angles);
     result.depth = statsOf(depths);
+    if (evaluator) result.measurement = summariseMeasurement(result.trials);
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     return result;
 }
 
 std::vector<BudgetLine> runBudget(const ExperimentConfig& c, const Progress& progress,
-                                  const std::filesystem::path& log_dir) {
+                                  const std::filesystem::path& log_dir, const kernel::PatientRoles* roles) {
     std::vector<std::pair<std::string, ExperimentConfig>> lines;
     lines.push_back({"all sources", c});
     auto v = c;
@@ -502,12 +740,13 @@ std::vector<BudgetLine> runBudget(const ExperimentConfig& c, const Progress& pro
     v.operator_on = false;
     lines.push_back({"operator off", v});
     std::vector<BudgetLine> out;
+    for (std::size_t i = 1; i < lines.size(); ++i) lines[i].second.measure = "true_path";
     for (const auto& [name, config] : lines) {
         const auto stage = [&, name = name](const std::string& s, int done, int total) {
             if (progress) progress(name + ": " + s, done, total);
         };
         // Only the full run's logs are kept.
-        out.push_back({name, runExperiment(config, stage, out.empty() ? log_dir : std::filesystem::path{})});
+        out.push_back({name, runExperiment(config, stage, out.empty() ? log_dir : std::filesystem::path{}, roles)});
     }
     return out;
 }

@@ -20,6 +20,9 @@ config::Json statsJson(const Stats& s) { return {{"mean", s.mean}, {"std", s.std
 
 std::string meanStd(const Stats& s, int digits) { return num(s.mean, digits) + " ± " + num(s.std, digits); }
 
+// The budget line of the measurement itself: |measured - true| of each deviation, not a run with a source off.
+constexpr const char* kMeasurementLine = "measurement (post-op CBCT vs true path, |difference|)";
+
 }  // namespace
 
 std::vector<deviation::TrialRecord> trialRecords(const ExperimentResult& r) {
@@ -34,7 +37,18 @@ std::vector<deviation::TrialRecord> trialRecords(const ExperimentResult& r) {
 config::Json toJson(const ExperimentResult& r) {
     config::Json trials = config::Json::array();
     for (const auto& t : r.trials) {
-        trials.push_back({{"trial", t.index + 1},
+        config::Json reg = {{"method", t.registration},
+                            {"fre_mm", t.registration_fre_mm},
+                            {"predicted_tre_mm", t.predicted_tre_mm},
+                            {"true_tre_mm", t.true_tre_mm},
+                            {"seconds", t.registration_seconds}};
+        if (t.registration == "trace") {
+            reg["surface_rms_mm"] = t.surface_rms_mm.value_or(0.0);
+            reg["points_used"] = t.points_used;
+            reg["points_rejected"] = t.points_rejected;
+            reg["tracker_noise_mm"] = t.tracker_noise_mm;
+        }
+        config::Json trial = {{"trial", t.index + 1},
                           {"entry_mm", t.entry_mm},
                           {"exit_mm", t.exit_mm},
                           {"angle_deg", t.angle_deg},
@@ -47,17 +61,55 @@ config::Json toJson(const ExperimentResult& r) {
                           {"degraded_frames", t.degraded_frames},
                           {"invalid_frames", t.invalid_frames},
                           {"blocked_frames", t.blocked_frames},
-                          {"completed", t.completed}});
+                          {"completed", t.completed},
+                          {"registration", reg}};
+        if (t.measured) {
+            const auto& m = *t.measured;
+            config::Json mj = {{"accepted", m.accepted}, {"seconds", m.seconds}};
+            if (m.accepted) {
+                mj["entry_mm"] = m.entry_mm;
+                mj["exit_mm"] = m.exit_mm;
+                mj["angle_deg"] = m.angle_deg;
+                mj["depth_mm"] = m.depth_mm;
+                mj["against_postop_truth"] = {{"registration_error_mm", m.registration_error_mm},
+                                              {"entry_error_mm", m.entry_error_mm},
+                                              {"apex_error_mm", m.apex_error_mm}};
+                // measured - true
+                mj["difference"] = {{"entry_mm", m.entry_mm - t.entry_mm},
+                                    {"exit_mm", m.exit_mm - t.exit_mm},
+                                    {"angle_deg", m.angle_deg - t.angle_deg},
+                                    {"depth_mm", m.depth_mm - t.depth_mm}};
+            } else {
+                mj["reason"] = m.refusal;
+                mj["message"] = m.message;
+            }
+            trial["measured"] = mj;
+        }
+        trials.push_back(trial);
     }
-    return {{"trials", trials},
-            {"summary",
-             {{"entry_mm", statsJson(r.entry)},
-              {"exit_mm", statsJson(r.exit)},
-              {"angle_deg", statsJson(r.angle)},
-              {"depth_mm", statsJson(r.depth)}}},
-            {"parameters", toJson(r.config)},
-            {"steps", r.steps},
-            {"seconds", r.seconds}};
+    config::Json j = {{"trials", trials},
+                      {"summary",
+                       {{"entry_mm", statsJson(r.entry)},
+                        {"exit_mm", statsJson(r.exit)},
+                        {"angle_deg", statsJson(r.angle)},
+                        {"depth_mm", statsJson(r.depth)}}},
+                      {"parameters", toJson(r.config)},
+                      {"steps", r.steps},
+                      {"seconds", r.seconds}};
+    // The summary is from the true drilled path; "measured" is what the post-op CBCT evaluation gave.
+    j["summary"]["source"] = "true drilled path";
+    if (r.measurement) {
+        const auto& m = *r.measurement;
+        j["measured"] = {{"source", "post-op CBCT through the site's post-op evaluator"},
+                         {"entry_mm", statsJson(m.entry)},
+                         {"exit_mm", statsJson(m.exit)},
+                         {"angle_deg", statsJson(m.angle)},
+                         {"refused", m.refused},
+                         {"error", {{"entry_mm", statsJson(m.entry_error)},
+                                    {"exit_mm", statsJson(m.exit_error)},
+                                    {"angle_deg", statsJson(m.angle_error)}}}};
+    }
+    return j;
 }
 
 void writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budget, const std::filesystem::path& out,
@@ -76,6 +128,12 @@ void writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budge
                          {"entry_mm", statsJson(line.result.entry)},
                          {"exit_mm", statsJson(line.result.exit)},
                          {"angle_deg", statsJson(line.result.angle)}});
+        }
+        if (const auto& m = budget.front().result.measurement) {
+            b.push_back({{"source", kMeasurementLine},
+                         {"entry_mm", statsJson(m->entry_error)},
+                         {"exit_mm", statsJson(m->exit_error)},
+                         {"angle_deg", statsJson(m->angle_error)}});
         }
         j["budget"] = b;
     }
@@ -106,6 +164,10 @@ void writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budge
             rows.push_back({line.source, meanStd(line.result.entry, 3), meanStd(line.result.exit, 3),
                             meanStd(line.result.angle, 2)});
         }
+        if (const auto& m = budget.front().result.measurement) {
+            rows.push_back({kMeasurementLine, meanStd(m->entry_error, 3), meanStd(m->exit_error, 3),
+                            meanStd(m->angle_error, 2)});
+        }
         html.addHeading("Error budget");
         html.addTable("The same trials with one error source switched off at a time (mean ± std)",
                       {"Configuration", "Entry (mm)", "Exit (mm)", "Angle (°)"}, rows);
@@ -118,13 +180,37 @@ void writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budge
     for (const auto& t : r.trials) {
         tracking.push_back({std::to_string(t.index + 1), std::to_string(t.frames), std::to_string(t.degraded_frames),
                             std::to_string(t.invalid_frames), std::to_string(t.blocked_frames),
-                            num(t.registration_fre_mm), num(t.predicted_tre_mm), num(t.true_tre_mm),
+                            t.registration, num(t.registration_fre_mm), num(t.predicted_tre_mm), num(t.true_tre_mm),
                             t.completed ? "yes" : "no"});
     }
     html.addTable("Navigation per trial",
-                  {"Trial", "Frames", "Degraded", "Invalid", "Camera blocked", "Registration FRE (mm)",
+                  {"Trial", "Frames", "Degraded", "Invalid", "Camera blocked", "Registration",
+                   "Registration FRE / surface RMS (mm)",
                    "Predicted TRE at apex (mm)", "True TRE at apex (mm)", "Reached the apex"},
                   tracking);
+    if (r.measurement) {
+        std::vector<std::vector<std::string>> rows;
+        for (const auto& t : r.trials) {
+            if (!t.measured) continue;
+            const auto& m = *t.measured;
+            if (!m.accepted) {
+                rows.push_back({std::to_string(t.index + 1), num(t.entry_mm), num(t.exit_mm), num(t.angle_deg, 2),
+                                "refused: " + m.refusal, m.message, ""});
+                continue;
+            }
+            rows.push_back({std::to_string(t.index + 1), num(t.entry_mm), num(t.exit_mm), num(t.angle_deg, 2),
+                            num(m.entry_mm), num(m.exit_mm), num(m.angle_deg, 2)});
+        }
+        const auto& m = *r.measurement;
+        rows.push_back({"mean ± std", meanStd(r.entry, 3), meanStd(r.exit, 3), meanStd(r.angle, 2),
+                        meanStd(m.entry, 3), meanStd(m.exit, 3), meanStd(m.angle, 2)});
+        html.addHeading("Measured from the post-operative CBCT");
+        html.addTable("The deviations from the true drilled path and as measured from a post-op CBCT of the drilled "
+                      "phantom (the paper's method); " + std::to_string(m.refused) + " evaluation(s) refused",
+                      {"Trial", "True entry (mm)", "True exit (mm)", "True angle (°)", "Measured entry (mm)",
+                       "Measured exit (mm)", "Measured angle (°)"},
+                      rows);
+    }
     html.addParagraph("Run time " + num(r.seconds, 1) + " s.");
     html.write(out / "report.html");
 }

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 
@@ -107,6 +108,11 @@ std::optional<FrameTiming> loadTiming(const fs::path& dir) {
         if (fields[1].empty()) throw ConfigError(where, "camera: expected a camera name");
         if (!trigger) throw ConfigError(where, "trigger_index: expected a whole number, got " + config::quoted(fields[2]));
         if (!time) throw ConfigError(where, "timestamp_us: expected an integer, got " + config::quoted(fields[3]));
+        // readTriplet converts it to the steady clock's nanoseconds: keep that in range (about +-292 years).
+        constexpr std::int64_t kMaxUs = std::numeric_limits<std::int64_t>::max() / 1000;
+        if (*time > kMaxUs || *time < -kMaxUs) {
+            throw ConfigError(where, "timestamp_us: out of range, got " + config::quoted(fields[3]));
+        }
         const auto [row, added] = timing.try_emplace({*frame, std::string(fields[1])}, CameraTiming{*trigger, *time, n});
         if (!added) {
             throw ConfigError(where, "frame " + std::to_string(*frame) + ", camera " + std::string(fields[1]) +

@@ -298,6 +298,14 @@ Message decodeMessage(std::string_view bytes) {
             m.tracking.push_back({e->GetName(), e->GetType(), fromIgtl(mat)});
         }
     } else if (m.type == "STATUS") {
+        // libOpenIGTLink reads the 30-byte status header (code, subcode, error name) and then a NUL-terminated
+        // string without checking the content size: refuse what would make it read past the content.
+        constexpr std::size_t kStatusHeaderSize = 30;
+        if (content_size <= kStatusHeaderSize ||
+            std::memchr(content + kStatusHeaderSize, '\0', content_size - kStatusHeaderSize) == nullptr) {
+            throw ProtocolError("OpenIGTLink STATUS '" + m.device + "': content of " + std::to_string(content_size) +
+                                " bytes, expected a 30-byte header and a NUL-terminated status string");
+        }
         auto msg = unpackContent<igtl::StatusMessage>(m.type, m.device, content, content_size);
         m.status = StatusContent{msg->GetCode(), msg->GetSubCode(), msg->GetErrorName(), msg->GetStatusString()};
     }

@@ -351,14 +351,21 @@ Sequence readSequence(const std::filesystem::path& file) {
                                             std::to_string(nframes) + " Seq_Frame entries");
     }
     // Image data: present and complete when the frames have pixels.
-    const std::int64_t pixels = seq.dim_size[0] * seq.dim_size[1] * std::max<std::int64_t>(nframes, 1);
     const bool compressed = seq.headerValue("CompressedData").value_or("False") == "True";
-    if (seq.dim_size[0] * seq.dim_size[1] > 0 && seq.element_data_file == "LOCAL" && !compressed) {
+    if (seq.dim_size[0] > 0 && seq.dim_size[1] > 0 && seq.element_data_file == "LOCAL" && !compressed) {
         const std::string type = seq.headerValue("ElementType").value_or("MET_UCHAR");
         const std::size_t bytes = elementBytes(type);
         if (bytes == 0) throw ConfigError(name, "ElementType: unknown MetaImage element type " + showValue(type));
         const auto channels = parseInt(seq.headerValue("ElementNumberOfChannels").value_or("1")).value_or(1);
-        const auto expected = static_cast<std::uintmax_t>(pixels) * bytes * static_cast<std::uintmax_t>(channels);
+        if (channels < 1) throw ConfigError(name, "ElementNumberOfChannels: expected a number >= 1");
+        // The sizes come from the file: multiply without overflow (DimSize = 4000000000 4000000000 0).
+        std::uintmax_t expected = 0;
+        if (__builtin_mul_overflow(static_cast<std::uintmax_t>(seq.dim_size[0]), static_cast<std::uintmax_t>(seq.dim_size[1]), &expected) ||
+            __builtin_mul_overflow(expected, static_cast<std::uintmax_t>(std::max<std::int64_t>(nframes, 1)), &expected) ||
+            __builtin_mul_overflow(expected, bytes, &expected) ||
+            __builtin_mul_overflow(expected, static_cast<std::uintmax_t>(channels), &expected)) {
+            throw ConfigError(at(line_no), "DimSize: the image data size overflows (" + showValue(seq.headerValue("DimSize").value_or("")) + ")");
+        }
         const auto size = std::filesystem::file_size(file);
         const auto have = data_offset < 0 ? 0 : size - static_cast<std::uintmax_t>(data_offset);
         if (have < expected) {

@@ -165,12 +165,12 @@ std::optional<TouchUpdate> TouchDetector::addTip(double t_s, const Eigen::Vector
     }
     if (current_ && (tip_mm - current_->mean()).norm() > options_.max_drift_mm) {
         out = close();
-        current_.emplace();
+        current_ = Accumulator{};
         current_->add(window_.back());
         return out;
     }
     if (!current_) {
-        current_.emplace();
+        current_ = Accumulator{};
         for (const auto& s : window_) current_->add(s);
     } else {
         current_->add(window_.back());

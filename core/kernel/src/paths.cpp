@@ -10,7 +10,10 @@ std::filesystem::path executableDir() {
 }
 
 std::filesystem::path bundledPluginDir() {
-    return (executableDir() / ".." / "lib" / "trident" / "plugins").lexically_normal();
+    const auto beside = (executableDir() / ".." / "lib" / "trident" / "plugins").lexically_normal();
+    std::error_code ec;
+    if (std::filesystem::is_directory(beside, ec)) return beside;
+    return TRIDENT_BUILD_PLUGIN_DIR;  // a program of the build tree outside bin/ (the tests)
 }
 
 std::filesystem::path resourceDir() {

@@ -194,4 +194,8 @@ std::shared_ptr<TrackingSink> PluginRegistry::createTrackingSink(const std::stri
     return create(plugin, PluginKind::TrackingSink, &PluginFactories::tracking_sink);
 }
 
+std::shared_ptr<PostopEvaluator> PluginRegistry::createPostopEvaluator(const std::string& plugin) const {
+    return create(plugin, PluginKind::PostopEvaluation, &PluginFactories::postop_evaluation);
+}
+
 }  // namespace trident::kernel

@@ -74,7 +74,7 @@ TrackerOpenResult Session::openTracker() {
     const auto failure = tryOpen("tracker", spec.plugin, "while being configured", [&] {
         auto tracker = registry_.createTracker(spec.plugin);
         tracker->configure(spec.config, site_.tools);
-        if (tracker->needsFrameSource()) {
+        if (auto* image_tracker = tracker->imageTracker()) {
             if (!site_.frame_source) {
                 throw ConfigError(site_.file.string() + ": /frame_source",
                                   "tracker plugin '" + spec.plugin + "' needs a frame source; the site configures none");
@@ -91,7 +91,7 @@ TrackerOpenResult Session::openTracker() {
                 bus_.publish({"plugin", site_.frame_source->plugin, Severity::Info,
                               "recording frame triplets to " + site_.frame_source->record_dir->string(), now()});
             }
-            tracker->attachFrameSource(std::move(source));
+            image_tracker->attachFrameSource(std::move(source));
         }
         result.tracker = std::move(tracker);
     });

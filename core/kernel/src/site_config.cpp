@@ -47,6 +47,7 @@ DeviceSpec readDevice(const JsonReader& node, const fs::path& base, bool recorda
     }
     DeviceSpec spec;
     spec.plugin = node.requiredString("plugin");
+    spec.pointer = node.pointer();
     spec.config.base_dir = base;
     spec.config.source = node.source();
     spec.config.pointer = node.pointer() + "/params";
@@ -60,7 +61,8 @@ SiteConfig loadSiteConfig(const fs::path& file) {
     const config::Json json = config::readJsonFile(file);
     const JsonReader root(json, file.string());
     root.expectObject({"site", "plugins", "tracker", "frame_source", "sinks", "tools", "calibration", "logging", "gui",
-                       "safety", "registration"});
+                       "safety", "registration", "volume_source", "planner", "reporter", "instrument_model",
+                       "postop_evaluation"});
     SiteConfig site;
     site.file = file;
     const fs::path base = fs::absolute(file).parent_path();
@@ -125,7 +127,16 @@ SiteConfig loadSiteConfig(const fs::path& file) {
         site.safety.stale_after_ms = safety->optionalNumber("stale_after_ms", site.safety.stale_after_ms, 10.0, 1000.0);
     }
     if (auto reg = root.optionalChild("registration")) {
-        reg->expectObject({"max_fre_mm", "max_fiducial_error_mm", "max_verification_error_mm"});
+        reg->expectObject({"methods", "max_fre_mm", "max_fiducial_error_mm", "max_verification_error_mm"});
+        for (const auto& method : reg->array("methods", false)) {
+            site.roles.registration.push_back(readDevice(method, base));
+            for (std::size_t i = 0; i + 1 < site.roles.registration.size(); ++i) {
+                if (site.roles.registration[i].plugin == site.roles.registration.back().plugin)
+                    method.fail("plugin", "plugin '" + site.roles.registration.back().plugin + "' is offered twice");
+            }
+        }
+        if (reg->has("methods") && site.roles.registration.empty())
+            reg->fail("methods", "expected at least one registration method ({\"plugin\": NAME, \"params\": {...}})");
         const auto limit = [&](const char* key) -> std::optional<double> {
             if (!reg->has(key)) return std::nullopt;
             return reg->optionalNumber(key, 0.0, 0.01, 10.0);
@@ -134,6 +145,19 @@ SiteConfig loadSiteConfig(const fs::path& file) {
         site.registration.max_fiducial_error_mm = limit("max_fiducial_error_mm");
         site.registration.max_verification_error_mm = limit("max_verification_error_mm");
     }
+    const std::pair<const char*, std::optional<DeviceSpec>*> roles[] = {
+        {"volume_source", &site.roles.volume_source}, {"planner", &site.roles.planner},
+        {"reporter", &site.roles.reporter},           {"instrument_model", &site.roles.instrument_model},
+        {"postop_evaluation", &site.roles.postop_evaluation}};
+    for (const auto& [key, spec] : roles) {
+        if (auto node = root.optionalChild(key)) *spec = readDevice(*node, base);
+    }
+    return site;
+}
+
+SiteConfig defaultSite() {
+    SiteConfig site;
+    site.name = "default";
     return site;
 }
 

@@ -172,7 +172,8 @@ SessionLog readSessionLog(const std::filesystem::path& path) {
             }
             throw ConfigError(where, std::string("not a JSON line: ") + e.what());
         }
-        const std::string type = j.value("type", "");
+        const auto type_it = j.is_object() ? j.find("type") : j.end();  // a line may be any JSON value
+        const std::string type = type_it != j.end() && type_it->is_string() ? type_it->get<std::string>() : "";
         if (i == 0) {
             if (type != "session") throw ConfigError(where, "expected the session header line first");
             log.header = j;

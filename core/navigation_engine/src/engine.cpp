@@ -268,7 +268,10 @@ bool NavigationEngine::refreshStatus(TrackerDevice* tracker) {
     recording_ = session_.recordingStats();
     if (!tracker) return true;
     std::vector<CameraStatistics> stats;
-    if (!guardedTracker("statistics", [&] { stats = tracker->cameraStatistics(); })) return false;
+    const auto statistics = [&] {
+        if (auto* image_tracker = tracker->imageTracker()) stats = image_tracker->cameraStatistics();
+    };
+    if (!guardedTracker("statistics", statistics)) return false;
     camera_statistics_ = std::move(stats);
     return true;
 }

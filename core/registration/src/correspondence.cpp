@@ -80,7 +80,7 @@ std::vector<Triplet> fixedTriplets(const std::vector<Eigen::Vector3d>& fixed) {
     };
     for (const auto& [a, t] : all) {
         if (chosen.size() >= 6 || a <= 0.0) break;
-        if (std::all_of(chosen.begin(), chosen.end(), [&](const Triplet& c) { return shared(c, t) <= 1; })) chosen.push_back(t);
+        if (std::all_of(chosen.begin(), chosen.end(), [&, &t = t](const Triplet& c) { return shared(c, t) <= 1; })) chosen.push_back(t);
     }
     for (const auto& [a, t] : all) {
         if (chosen.size() >= 6 || a <= 0.0) break;

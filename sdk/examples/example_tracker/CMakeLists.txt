@@ -4,7 +4,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(example_tracker LANGUAGES CXX)
 
-find_package(Trident 0.2 REQUIRED)
+find_package(Trident 0.3 REQUIRED)
 message(STATUS "Trident plugin ABI version ${TRIDENT_PLUGIN_ABI_VERSION}")
 find_package(nlohmann_json 3.10 REQUIRED)
 

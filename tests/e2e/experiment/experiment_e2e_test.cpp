@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../../integration/cli_run.hpp"
+#include "../../integration/experiment/experiment_site.hpp"
 #include "trident/experiment/experiment.hpp"
 
 namespace {
@@ -105,8 +106,8 @@ TEST(Experiment, DoublingTheCentroidNoiseRaisesTheTrackingLine) {
     auto base = isolated();
     auto doubled = base;
     doubled.centroid_noise_scale = 2.0;
-    const auto a = trident::experiment::runExperiment(base);
-    const auto b = trident::experiment::runExperiment(doubled);
+    const auto a = trident::experiment::runExperiment(base, {}, {}, &trident::test::experimentRoles());
+    const auto b = trident::experiment::runExperiment(doubled, {}, {}, &trident::test::experimentRoles());
     // The lateral errors (entry, and exit across the axis) come from tracking; the depth at the apex is set
     // by where the operator stops, not by the noise.
     const auto lateral = [](const trident::experiment::ExperimentResult& r) {
@@ -123,8 +124,8 @@ TEST(Experiment, DoublingTheFiducialLocalisationErrorRaisesTheRegistrationLine) 
     base.registration_ideal = false;
     auto doubled = base;
     doubled.touch_error_mm = 2.0 * base.touch_error_mm;
-    const auto a = trident::experiment::runExperiment(base);
-    const auto b = trident::experiment::runExperiment(doubled);
+    const auto a = trident::experiment::runExperiment(base, {}, {}, &trident::test::experimentRoles());
+    const auto b = trident::experiment::runExperiment(doubled, {}, {}, &trident::test::experimentRoles());
     double tre_a = 0, tre_b = 0;
     for (const auto& t : a.trials) tre_a += t.true_tre_mm;
     for (const auto& t : b.trials) tre_b += t.true_tre_mm;

@@ -174,8 +174,8 @@ protected:
         tc.pointer = "/tracker/params";
         tracker_ = registry_.createTracker("trinocular_nir_tracker");
         tracker_->configure(tc, tools_);
-        ASSERT_TRUE(tracker_->needsFrameSource());
-        tracker_->attachFrameSource(source_);
+        ASSERT_NE(tracker_->imageTracker(), nullptr);
+        tracker_->imageTracker()->attachFrameSource(source_);
         tracker_->start();
     }
 
@@ -337,7 +337,7 @@ void GenicamRig::expectTracksTheToolsAgainstTheTruth() {
     }
     std::cout << "[ stats    ] " << stats.dump() << "\n";
     // The same figures reach the shell through the tracker (what `trident run` prints).
-    const auto shell = tracker_->cameraStatistics();
+    const auto shell = tracker_->imageTracker()->cameraStatistics();
     ASSERT_EQ(shell.size(), 3u);
     for (const auto& c : shell) {
         EXPECT_EQ(c.state, "streaming") << c.camera;

@@ -1,5 +1,6 @@
 #include "trident/gui/case_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -48,9 +49,14 @@ ic::PivotOptions pivotOptions() {
 
 }  // namespace
 
-CaseModel::CaseModel(const std::filesystem::path& folder)
-    : workflow_(navigation::CaseWorkflow::open(folder)),
-      library_(planning::loadImplantLibrary(planning::defaultImplantLibraryPath())) {}
+CaseModel::CaseModel(const std::filesystem::path& folder, const kernel::PatientRoles* roles)
+    : own_session_(roles ? nullptr : std::make_unique<kernel::Session>(kernel::defaultSite())),
+      roles_(roles ? roles : &own_session_->roles()),
+      workflow_(navigation::CaseWorkflow::open(folder)),
+      library_(planning::loadImplantLibrary(planning::defaultImplantLibraryPath())) {
+    const auto methods = registrationMethods();
+    method_ = methods.empty() ? roles_->defaultRegistrationMethod() : methods.front();
+}
 
 dicom::FolderScan CaseModel::scanFolder(const std::filesystem::path& dir) {
     std::error_code ec;
@@ -73,7 +79,8 @@ void CaseModel::loadImage(const std::filesystem::path& dicom_dir, const std::str
     }
     if (!chosen->refusal.empty()) throw ConfigError(dicom_dir.string(), "series refused: " + chosen->refusal);
     s.series = *chosen;
-    auto volume = std::make_shared<Volume>(dicom::loadSeries(dicom_dir, chosen->series_uid));
+    const config::Json volume_params{{"series_uid", chosen->series_uid}};
+    auto volume = std::make_shared<Volume>(roles_->volumeSource(volume_params.dump())->load(dicom_dir));
     s.warnings = volume->warnings;
     for (const auto& f : scan.skipped) s.warnings.push_back("skipped " + f.file.filename().string() + ": " + f.reason);
     // Fiducial beads of the U-type tube, ordered by the layout.
@@ -131,7 +138,9 @@ const ImplantPlan& CaseModel::setPlan(const std::string& implant_id, const Eigen
     if (!image_) throw navigation::WorkflowRefused("plan", "load the CBCT first");
     const auto& implant = planning::findImplant(library_, implant_id);
     auto plan = planning::makePlan(*image_->volume, implant, entry, apex);
-    plan_ = planning::checkPlan(*image_->volume, plan, image_->anatomy);
+    // The site's planner checks it against the traced anatomy.
+    const config::Json planner_params{{"anatomy", planning::anatomyToJson(image_->anatomy)}};
+    plan_ = roles_->planner(planner_params.dump())->check(*image_->volume, plan);
     return *plan_;
 }
 
@@ -185,7 +194,7 @@ PivotOutcome CaseModel::calibratePivot(const std::vector<Eigen::Isometry3d>& pos
 }
 
 void CaseModel::loadInstrument(const std::filesystem::path& file) {
-    instrument_ = ic::loadInstrumentFile(file);
+    instrument_ = roles_->instrumentModel()->load(file);
     pivot_.reset();
     axis_drill_.reset();
 }
@@ -265,12 +274,22 @@ void CaseModel::setRegistrationLimits(const RegistrationLimits& limits) {
     if (image_) recomputeRegistration();
 }
 
-registration::PairedOptions CaseModel::registrationOptions() const {
-    registration::PairedOptions options;
-    options.ordered = true;  // fiducial k is the one selected when it was touched
-    options.max_fre_mm = registration_limits_.max_fre_mm;
-    options.max_fiducial_error_mm = registration_limits_.max_fiducial_error_mm;
-    return options;
+std::vector<std::string> CaseModel::registrationMethods() const {
+    std::vector<std::string> point_methods;
+    for (const auto& name : roles_->registrationMethods()) {
+        try {
+            if (roles_->registration(name)->inputKind() == "points") point_methods.push_back(name);
+        } catch (const Error&) {
+            // a method that cannot be configured is not offered; registering with it names the reason
+        }
+    }
+    return point_methods;
+}
+
+void CaseModel::setRegistrationMethod(const std::string& plugin) {
+    roles_->registration(plugin);  // refuses a method the site does not offer, naming the site field
+    method_ = plugin;
+    if (image_) recomputeRegistration();
 }
 
 void CaseModel::recomputeRegistration() {
@@ -295,23 +314,25 @@ void CaseModel::recomputeRegistration() {
     } else if (image_->truth) {
         targets = {image_->truth->site46_crest_mm};
     }
-    const registration::PairedOptions options = registrationOptions();
-    const auto showFre = [&](const registration::PairedResult& r) {
-        for (std::size_t i = 0; i < index.size() && i < r.fre_mm.size(); ++i) registration_.fre_mm[index[i]] = r.fre_mm[i];
-    };
-    try {
-        auto r = registration::registerPoints(fixed, moving, targets, options, frames::kImage, frames::kReference);
-        showFre(r);
-        for (const auto& x : r.outliers) registration_.retouch.push_back(index[static_cast<std::size_t>(x.fixed_index)]);
-        if (!r.predicted_tre_mm.empty()) registration_.predicted_tre_mm = r.predicted_tre_mm.back();
-        registration_.result = std::move(r);
-    } catch (const registration::FitRefused& e) {
-        showFre(e.fit());
-        registration_.refusal = e.what();
-        for (int i : e.retouch()) registration_.retouch.push_back(index[static_cast<std::size_t>(i)]);
-    } catch (const registration::RegistrationRefused& e) {
-        registration_.refusal = e.what();  // collinear touches and the like: touch more fiducials
+    RegistrationInput input;
+    input.ordered = true;  // fiducial k is the one selected when it was touched
+    input.limits = registration_limits_;
+    for (const auto& f : fixed) input.fixed.push_back({frames::kImage, f});
+    for (const auto& m : moving) input.moving.push_back({frames::kReference, m});
+    for (const auto& t : targets) input.targets.push_back({frames::kImage, t});
+    auto r = roles_->registration(method_)->registerPoints(input);
+    for (std::size_t i = 0; i < index.size() && i < r.fre_mm.size(); ++i) registration_.fre_mm[index[i]] = r.fre_mm[i];
+    registration_.method = method_;
+    if (!r.accepted) {
+        registration_.refusal = r.message;
+        for (int i : r.retouch) registration_.retouch.push_back(index[static_cast<std::size_t>(i)]);
+        return;
     }
+    for (const auto& x : r.excluded) {
+        if (x.moving_index >= 0) registration_.retouch.push_back(index[static_cast<std::size_t>(x.fixed_index)]);
+    }
+    if (!r.predicted_tre_mm.empty()) registration_.predicted_tre_mm = r.predicted_tre_mm.back();
+    registration_.result = std::move(r);
 }
 
 const registration::LandmarkCheck& CaseModel::verifyLandmark(const Eigen::Vector3d& image_mm,
@@ -355,12 +376,18 @@ void CaseModel::completeRegistration() {
     for (double f : registration_.fre_mm) fre.push_back(std::isnan(f) ? config::Json() : config::Json(f));
     config::Json checks = config::Json::array();
     for (const auto& c : registration_.checks) checks.push_back(registration::toJson(c));
-    // "transform" and "parameters" as `trident register --json` writes them, so `trident run --case` and
-    // `trident case` read the app's registration like the CLI's.
-    const config::Json as_cli = registration::toJson(r, {}, registrationOptions());
+    // "transform" and "parameters" as `trident register --json` writes them (the method's own report), so
+    // `trident run --case` and `trident case` read the app's registration like the CLI's.
+    const auto report = config::parseJson(r.report_json, "registration plugin '" + registration_.method + "' report");
+    config::Json transform = {{"from", r.moving_to_fixed.from()}, {"to", r.moving_to_fixed.to()},
+                              {"matrix", config::Json::array()}};
+    for (int row = 0; row < 4; ++row)
+        for (int col = 0; col < 4; ++col) transform["matrix"].push_back(r.moving_to_fixed.matrix().matrix()(row, col));
     workflow_.complete(Step::REGISTER, {{"accepted", true},
-                                        {"transform", as_cli.at("transform")},
-                                        {"parameters", as_cli.at("parameters")},
+                                        {"plugin", registration_.method},
+                                        {"method", r.method},
+                                        {"transform", transform},
+                                        {"parameters", report.value("parameters", config::Json::object())},
                                         {"reference_to_image", matrixJson(r.moving_to_fixed.matrix().matrix())},
                                         {"touched_mm", touched},
                                         {"fre_mm", fre},
@@ -465,6 +492,14 @@ std::vector<std::string> CaseModel::restore() {
         const auto& touched = j.at("touched_mm");
         for (std::size_t k = 0; k < touched.size() && k < registration_.touched_mm.size(); ++k) {
             if (!touched[k].is_null()) registration_.touched_mm[k] = vecOf(touched[k]);
+        }
+        if (const auto plugin = j.find("plugin"); plugin != j.end() && plugin->is_string()) {
+            const auto methods = registrationMethods();
+            if (std::find(methods.begin(), methods.end(), plugin->get<std::string>()) == methods.end()) {
+                throw ConfigError("register.json", "registered with '" + plugin->get<std::string>() +
+                                                       "', which this site does not offer: register again");
+            }
+            method_ = plugin->get<std::string>();
         }
         recomputeRegistration();
         if (!registration_.result) {

@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "trident/sdk/evaluation.hpp"
 #include "trident/sdk/image.hpp"
 #include "trident/sdk/instrument.hpp"
 #include "trident/sdk/planner.hpp"
@@ -24,7 +25,8 @@
 
 namespace trident {
 
-enum class PluginKind { Tracker, FrameSource, VolumeSource, Registration, InstrumentModel, Planner, Reporter, TrackingSink };
+enum class PluginKind { Tracker, FrameSource, VolumeSource, Registration, InstrumentModel, Planner, Reporter, TrackingSink,
+                        PostopEvaluation };
 
 constexpr std::string_view toString(PluginKind k) {
     switch (k) {
@@ -36,6 +38,7 @@ constexpr std::string_view toString(PluginKind k) {
         case PluginKind::Planner: return "planner";
         case PluginKind::Reporter: return "reporter";
         case PluginKind::TrackingSink: return "tracking_sink";
+        case PluginKind::PostopEvaluation: return "postop_evaluation";
     }
     return "unknown";
 }
@@ -52,6 +55,7 @@ struct PluginFactories {
     Factory<Planner> planner;
     Factory<Reporter> reporter;
     Factory<TrackingSink> tracking_sink;
+    Factory<PostopEvaluator> postop_evaluation;
 };
 
 struct PluginManifest {
@@ -76,6 +80,7 @@ struct PluginDescriptor {
         if (factories.planner) k.push_back(PluginKind::Planner);
         if (factories.reporter) k.push_back(PluginKind::Reporter);
         if (factories.tracking_sink) k.push_back(PluginKind::TrackingSink);
+        if (factories.postop_evaluation) k.push_back(PluginKind::PostopEvaluation);
         return k;
     }
 };

@@ -15,6 +15,8 @@ struct Trial {
     ImplantPlan plan;
     Eigen::Vector3d actual_entry_mm = Eigen::Vector3d::Zero();  // image frame
     Eigen::Vector3d actual_apex_mm = Eigen::Vector3d::Zero();
+    // The measured points the actual axis was fitted to (a borehole, a logged tip path); may be empty.
+    std::vector<Eigen::Vector3d> actual_points_mm;
 };
 
 struct TrialDeviation {

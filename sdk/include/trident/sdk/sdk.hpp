@@ -2,9 +2,11 @@
 // Everything a plugin author needs.
 #include "trident/sdk/config.hpp"
 #include "trident/sdk/errors.hpp"
+#include "trident/sdk/evaluation.hpp"
 #include "trident/sdk/frames.hpp"
 #include "trident/sdk/image.hpp"
 #include "trident/sdk/instrument.hpp"
+#include "trident/sdk/params.hpp"
 #include "trident/sdk/planner.hpp"
 #include "trident/sdk/plugin.hpp"
 #include "trident/sdk/registration.hpp"

@@ -32,6 +32,8 @@ struct TrackingFrame {
     std::vector<ToolPose> tools;
 };
 
+class ImageTracker;
+
 class TrackerDevice {
 public:
     virtual ~TrackerDevice() = default;
@@ -45,12 +47,18 @@ public:
     // Nominal frame rate, Hz (0 when unknown).
     virtual double nominalRateHz() const = 0;
 
-    // A tracker that computes poses from camera images takes its frames from a frame source the
-    // shell creates from the site's "frame_source" and attaches after configure(), before start().
-    virtual bool needsFrameSource() const { return false; }
-    virtual void attachFrameSource(std::shared_ptr<FrameSource> /*source*/) {}
-    // The attached frame source's per-camera statistics (FrameSource::statistics), if any.
-    virtual std::vector<CameraStatistics> cameraStatistics() const { return {}; }
+    // A tracker that computes poses from camera images returns its ImageTracker side (itself).
+    virtual ImageTracker* imageTracker() { return nullptr; }
+};
+
+// The camera side of a tracker that computes poses from images. The shell creates a frame source from
+// the site's "frame_source" and attaches it after configure(), before start(); the tracker owns it then.
+class ImageTracker {
+public:
+    virtual ~ImageTracker() = default;
+    virtual void attachFrameSource(std::shared_ptr<FrameSource> source) = 0;
+    // The attached frame source's per-camera statistics (FrameSource::statistics).
+    virtual std::vector<CameraStatistics> cameraStatistics() const = 0;
 };
 
 }  // namespace trident

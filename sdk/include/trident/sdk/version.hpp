@@ -4,9 +4,9 @@
 
 namespace trident {
 
-inline constexpr const char* kSdkVersion = "0.2.0";
+inline constexpr const char* kSdkVersion = "0.3.0";
 
 // Bumped whenever an SDK interface or type crossing the plugin boundary changes layout.
-inline constexpr std::uint32_t kPluginAbiVersion = 2;  // 2: tracking sinks
+inline constexpr std::uint32_t kPluginAbiVersion = 3;  // 2: tracking sinks; 3: registration results, evaluators, image trackers
 
 }  // namespace trident

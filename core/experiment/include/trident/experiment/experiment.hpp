@@ -2,8 +2,10 @@
 // The simulated phantom experiment (paper section 3, steps 1-7), end to end through the real pipeline:
 // camera calibration from rendered board views, handpiece calibration (endpoint, axis) from rendered
 // pivoting, the CBCT phantom and its fiducials found in the volume, a plan at site 46, registration by
-// touching the tube's fiducials, a simulated operator drilling by the guidance alone, and the deviation
-// of the hole (made by the true tool pose) from the plan in the true image frame.
+// touching the tube's fiducials or by tracing the teeth (the site's registration plugin of that input
+// kind), a simulated operator drilling by the guidance alone, and the deviation of the hole (made by the
+// true tool pose) from the plan in the true image frame; optionally also as the paper measured it, from a
+// post-operative CBCT of the drilled phantom through the site's post-op evaluator.
 //
 // Nothing the operator or the navigation uses comes from the truth: the rig, the instrument model, the
 // fiducials, the registration and every pose are the ones the pipeline computed from rendered frames.
@@ -11,12 +13,17 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "trident/camera/simulated_rig.hpp"
 #include "trident/config/json_reader.hpp"
 #include "trident/deviation/report.hpp"
+
+namespace trident::kernel {
+class PatientRoles;
+}
 
 namespace trident::experiment {
 
@@ -38,10 +45,16 @@ struct ExperimentConfig {
     double voxel_mm = 0.2;
     std::string implant_id = "GBL-3.3x8";  // the longest line that keeps the 2 mm nerve margin at the phantom's 46
     // Step 4: registration.
+    std::string registration = "fiducial";  // "fiducial": touch the tube's beads; "trace": trace the teeth
     bool registration_ideal = false;       // use the true reference -> image transform
     double touch_error_mm = 0.1;           // sigma of where the tip really touches each fiducial (per axis)
     double image_fle_scale = 1.0;          // multiplies the CBCT noise (fiducial localisation in the image)
-    int touch_frames = 4;
+    int touch_frames = 4;                  // frames tracked per touch (fiducial or landmark)
+    // Trace registration: teeth 47, 45, 44, 43 traced, cusp tips of 47, 43, 33 touched for the coarse start.
+    double trace_noise_mm = 0.1;           // sigma (per axis) of where the tip really is on the enamel while tracing
+    int trace_points_per_tooth = 150;
+    double trace_outlier_fraction = 0.0;   // trace points lifted 1.5 .. 5 mm off the surface
+    double landmark_touch_error_mm = 0.5;  // sigma (per axis) of where the tip touches each cusp tip
     // Step 5: drilling.
     bool operator_on = true;
     double tremor_mm = 0.1;                // hand tremor, per axis and frame
@@ -57,6 +70,15 @@ struct ExperimentConfig {
     // Step 6: measuring the hole.
     int hole_points = 25;
     double hole_measurement_sigma_mm = 0.03;
+    // "true_path": the deviations from the true drilled path only; "postop_ct": also as the paper measured
+    // them, from a post-operative CBCT of the drilled phantom (the implant along the true path) through the
+    // site's post-op evaluator.
+    std::string measure = "true_path";
+    double postop_voxel_mm = 0.4;
+    double postop_noise_hu = 30.0;
+    double postop_streak_hu = 350.0;
+    double postop_rotation_deg = 3.0;      // the phantom repositioned in the post-op scanner (random axis)
+    double postop_shift_mm = 3.0;          // ... and shifted (random direction)
 };
 
 // Reads the JSON config (every key optional, unknown keys are errors naming the field).
@@ -69,9 +91,26 @@ struct TrialOutcome {
     Eigen::Vector3d planned_entry = Eigen::Vector3d::Zero(), planned_apex = Eigen::Vector3d::Zero();
     Eigen::Vector3d actual_entry = Eigen::Vector3d::Zero(), actual_apex = Eigen::Vector3d::Zero();
     double entry_mm = 0, exit_mm = 0, angle_deg = 0, depth_mm = 0, lateral_exit_mm = 0;
+    // Registration: "fiducial", "trace" or "ideal". For a trace: fre = surface RMS, points used / rejected
+    // of the trace, tracker_noise_mm the per-frame tip noise measured on the landmark touches.
+    std::string registration = "ideal";
     double registration_fre_mm = 0, predicted_tre_mm = 0, true_tre_mm = 0;
+    std::optional<double> surface_rms_mm;
+    int points_used = 0, points_rejected = 0;
+    double tracker_noise_mm = 0, registration_seconds = 0;
     int frames = 0, degraded_frames = 0, invalid_frames = 0, blocked_frames = 0;
     bool completed = true;  // false: the operator never reached the displayed apex
+    // measure == "postop_ct": the deviations measured by the post-op evaluator (pre-op image frame).
+    struct Measured {
+        bool accepted = false;
+        std::string refusal, message;  // when refused
+        double entry_mm = 0, exit_mm = 0, angle_deg = 0, depth_mm = 0;
+        // Against the post-op generator's truth: the evaluator's registration at the implant's entry and apex
+        // (the larger), and where it found the implant's entry and apex (pre-op frame).
+        double registration_error_mm = 0, entry_error_mm = 0, apex_error_mm = 0;
+        double seconds = 0;            // generating the post-op scan and evaluating it
+    };
+    std::optional<Measured> measured;
 };
 
 struct Stats {
@@ -84,22 +123,33 @@ struct ExperimentResult {
     ExperimentConfig config;
     config::Json steps;  // what each pipeline step measured (calibration RMS, tip error, fiducials, plan)
     std::vector<TrialOutcome> trials;
-    Stats entry, exit, angle, depth;
+    Stats entry, exit, angle, depth;  // from the true drilled path
+    // measure == "postop_ct", over the trials whose evaluation was accepted: the measured deviations and
+    // |measured - true| of each.
+    struct Measurement {
+        Stats entry, exit, angle;
+        Stats entry_error, exit_error, angle_error;
+        int refused = 0;
+    };
+    std::optional<Measurement> measurement;
     double seconds = 0;
 };
 
 using Progress = std::function<void(const std::string& stage, int done, int total)>;
 // With `log_dir`, each trial's navigation session log is written there (trial_NN.jsonl, replayable).
+// The plan check and the registration go through `roles` (a site's plugins; null: the bundled defaults).
 ExperimentResult runExperiment(const ExperimentConfig& config, const Progress& progress = {},
-                               const std::filesystem::path& log_dir = {});
+                               const std::filesystem::path& log_dir = {}, const kernel::PatientRoles* roles = nullptr);
 
-// report.json / report.csv / report.html in `out`; `budget` (may be empty) adds the error-budget table.
+// report.json / report.csv / report.html in `out`; `budget` (may be empty) adds the error-budget table
+// (with a "measurement" line, true vs post-op CT, when the first line measured post-op CTs).
 struct BudgetLine {
     std::string source;  // "all sources", "camera calibration ideal", ...
     ExperimentResult result;
 };
+// Only the first line ("all sources") measures post-op CTs; the others use the true path.
 std::vector<BudgetLine> runBudget(const ExperimentConfig& config, const Progress& progress = {},
-                                  const std::filesystem::path& log_dir = {});
+                                  const std::filesystem::path& log_dir = {}, const kernel::PatientRoles* roles = nullptr);
 config::Json toJson(const ExperimentResult& r);
 // The trials as deviation records (plan and actual axis in the image frame), for the report's plots.
 std::vector<deviation::TrialRecord> trialRecords(const ExperimentResult& r);

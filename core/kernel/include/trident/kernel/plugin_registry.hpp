@@ -69,6 +69,7 @@ public:
     std::shared_ptr<Planner> createPlanner(const std::string& plugin) const;
     std::shared_ptr<Reporter> createReporter(const std::string& plugin) const;
     std::shared_ptr<TrackingSink> createTrackingSink(const std::string& plugin) const;
+    std::shared_ptr<PostopEvaluator> createPostopEvaluator(const std::string& plugin) const;
 
 private:
     template <class T>

@@ -9,6 +9,7 @@
 #include "trident/frame_io/recording_source.hpp"
 #include "trident/kernel/events.hpp"
 #include "trident/kernel/plugin_registry.hpp"
+#include "trident/kernel/roles.hpp"
 #include "trident/kernel/site_config.hpp"
 
 namespace trident::kernel {
@@ -33,6 +34,9 @@ public:
 
     const SiteConfig& site() const { return site_; }
     PluginRegistry& plugins() { return registry_; }
+    // The patient side's plugins (volume source, registration, planner, reporter, instrument model,
+    // post-operative evaluation), as the site chooses them.
+    const PatientRoles& roles() const { return roles_; }
     EventBus& events() { return bus_; }
     // Publishes what the scan loaded and refused, and site entries that matched nothing (call after
     // subscribing).
@@ -50,6 +54,7 @@ public:
 private:
     SiteConfig site_;
     PluginRegistry registry_;
+    PatientRoles roles_{site_, registry_};
     EventBus bus_;
     std::shared_ptr<frame_io::RecordingFrameSource> recorder_;
 };

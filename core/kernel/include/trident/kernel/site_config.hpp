@@ -14,6 +14,7 @@ namespace trident::kernel {
 
 struct DeviceSpec {
     std::string plugin;
+    std::string pointer;  // where the spec is in the site file ("/planner", "/registration/methods/1")
     PluginConfig config;  // params as JSON text, with where they came from
     // frame_source only ("record"): every frame set delivered is also written here (BRIEF section 4 layout).
     std::optional<std::filesystem::path> record_dir;
@@ -46,6 +47,17 @@ struct RegistrationSettings {
     std::optional<double> max_verification_error_mm;  // "max_verification_error_mm": a verification landmark
 };
 
+// The patient side's plugins, one role each ({"plugin": NAME, "params": {...}} in the site file); a role
+// the site leaves out is served by the in-tree plugin (kernel/roles.hpp).
+struct RoleSpecs {
+    std::optional<DeviceSpec> volume_source;      // "volume_source"
+    std::vector<DeviceSpec> registration;         // "registration": {"methods": [...]}; the first is the default
+    std::optional<DeviceSpec> planner;            // "planner"
+    std::optional<DeviceSpec> reporter;           // "reporter"
+    std::optional<DeviceSpec> instrument_model;   // "instrument_model"
+    std::optional<DeviceSpec> postop_evaluation;  // "postop_evaluation"
+};
+
 struct SiteConfig {
     std::filesystem::path file;
     std::string name;
@@ -60,7 +72,11 @@ struct SiteConfig {
     GuiSettings gui;
     SafetySettings safety;
     RegistrationSettings registration;
+    RoleSpecs roles;
 };
+
+// The site a command uses when it is given none: bundled plugins, every role served by its default.
+SiteConfig defaultSite();
 
 SiteConfig loadSiteConfig(const std::filesystem::path& file);
 

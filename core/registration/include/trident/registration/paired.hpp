@@ -45,6 +45,7 @@
 
 #include "trident/registration/refusal.hpp"
 #include "trident/sdk/frames.hpp"
+#include "trident/sdk/registration.hpp"
 
 namespace trident::registration {
 
@@ -54,7 +55,7 @@ inline constexpr double kOutlierSearchMm = 10.0;
 
 // Site key registration.max_verification_error_mm: a verification landmark farther than this from
 // where the registration puts it raises an alarm.
-inline constexpr double kDefaultMaxVerificationErrorMm = 1.0;
+inline constexpr double kDefaultMaxVerificationErrorMm = RegistrationLimits{}.max_verification_error_mm;
 
 struct PairedOptions {
     double fle_mm = 0.25;          // RMS fiducial localisation error of a pair (both sides), mm
@@ -63,8 +64,8 @@ struct PairedOptions {
     double min_line_spread_mm = 1.0;  // collinearity limit (RMS distance from the best line)
     int min_fiducials = 3;            // fewest fiducials a fit may use (at least 3)
     // Policy (site keys registration.max_fre_mm, registration.max_fiducial_error_mm).
-    double max_fre_mm = 1.0;             // RMS FRE of the used fiducials
-    double max_fiducial_error_mm = 1.5;  // FRE of any one used fiducial
+    double max_fre_mm = RegistrationLimits{}.max_fre_mm;                        // RMS FRE of the used fiducials
+    double max_fiducial_error_mm = RegistrationLimits{}.max_fiducial_error_mm;  // FRE of any one used fiducial
 };
 
 // A fiducial left out of the fit: an outlier (with the tracker point it was paired with, and how far

@@ -1,8 +1,9 @@
 #pragma once
-// The case of the clinical app, free of Qt: what each workflow step produced, computed with the core
-// libraries (DICOM loading, bead localisation, planning checks, pivot calibration, paired-point
-// registration, deviation), and saved through CaseWorkflow so that a case can be closed and reopened.
-// Each complete*() saves its step (and the workflow invalidates the steps that depend on it).
+// The case of the clinical app, free of Qt: what each workflow step produced, and saved through
+// CaseWorkflow so that a case can be closed and reopened. The volume, the plan check, the instrument file
+// and the registration come from the site's plugins (kernel/roles.hpp: volume_source, planner,
+// instrument_model, registration); bead localisation, pivot calibration and deviation from the core
+// libraries. Each complete*() saves its step (and the workflow invalidates the steps that depend on it).
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <memory>
@@ -15,6 +16,7 @@
 #include "trident/instrument_calibration/axis.hpp"
 #include "trident/instrument_calibration/drill.hpp"
 #include "trident/instrument_calibration/pivot.hpp"
+#include "trident/kernel/session.hpp"
 #include "trident/navigation/navigator.hpp"
 #include "trident/navigation/workflow.hpp"
 #include "trident/phantom/phantom.hpp"
@@ -73,19 +75,13 @@ struct AxisDrillOutcome {
 
 struct RegistrationState {
     std::vector<std::optional<Eigen::Vector3d>> touched_mm;  // per fiducial: tip in the reference frame
-    std::optional<registration::PairedResult> result;        // a fit within the site's limits, else none
+    std::string method;                                      // the registration plugin that made `result`
+    std::optional<RegistrationResult> result;                // an accepted fit within the site's limits, else none
     std::vector<double> fre_mm;                              // per fiducial (NaN: not touched or not used)
     double predicted_tre_mm = 0.0;                           // at the planned apex (entry when no plan)
     std::string refusal;               // why there is no registration (empty: there is one, or < 3 touched)
     std::vector<std::size_t> retouch;  // the fiducials to touch again (refused fits, excluded outliers)
     std::vector<registration::LandmarkCheck> checks;  // verification landmarks touched since the last fit
-};
-
-// The site's registration limits ("registration" in the site file) as the Register step applies them.
-struct RegistrationLimits {
-    double max_fre_mm = registration::PairedOptions{}.max_fre_mm;
-    double max_fiducial_error_mm = registration::PairedOptions{}.max_fiducial_error_mm;
-    double max_verification_error_mm = registration::kDefaultMaxVerificationErrorMm;
 };
 
 struct VerifyState {
@@ -97,7 +93,8 @@ struct VerifyState {
 
 class CaseModel {
 public:
-    explicit CaseModel(const std::filesystem::path& folder);
+    // `roles`: the site's plugins (the app's session); without, the bundled plugins' defaults.
+    explicit CaseModel(const std::filesystem::path& folder, const kernel::PatientRoles* roles = nullptr);
 
     navigation::CaseWorkflow& workflow() { return workflow_; }
     const navigation::CaseWorkflow& workflow() const { return workflow_; }
@@ -145,6 +142,10 @@ public:
     // (mean) is the touched point of fiducial k. Redoing a point replaces it.
     // Each fiducial is touched in the table's order (the pairing is as given); a fit beyond the limits
     // leaves no registration, the refusal and the fiducials to re-touch in registration().
+    // The registration method is one of the site's point methods (registrationMethods(); default: the first).
+    std::vector<std::string> registrationMethods() const;
+    void setRegistrationMethod(const std::string& plugin);
+    const std::string& registrationMethod() const { return method_; }
     void setRegistrationLimits(const RegistrationLimits& limits);
     const RegistrationLimits& registrationLimits() const { return registration_limits_; }
     void touchFiducial(std::size_t k, const std::vector<Eigen::Isometry3d>& instrument_in_reference);
@@ -177,8 +178,10 @@ public:
 
 private:
     void recomputeRegistration();
-    registration::PairedOptions registrationOptions() const;  // the Register step's: ordered, the site's limits
 
+    std::unique_ptr<kernel::Session> own_session_;  // when no roles were given
+    const kernel::PatientRoles* roles_ = nullptr;
+    std::string method_;
     navigation::CaseWorkflow workflow_;
     std::vector<planning::ImplantLibraryEntry> library_;
     std::optional<ImageState> image_;

@@ -1,0 +1,2 @@
+trident_add_plugin(instrument_file instrument_file.cpp)
+target_link_libraries(instrument_file PRIVATE trident_instrument_calibration)

@@ -1,0 +1,2 @@
+trident_add_plugin(postop_evaluation postop_evaluation.cpp)
+target_link_libraries(postop_evaluation PRIVATE trident_postop_evaluation)

@@ -1,0 +1,2 @@
+trident_add_plugin(trace_registration trace_registration.cpp)
+target_link_libraries(trace_registration PRIVATE trident_surface_registration)

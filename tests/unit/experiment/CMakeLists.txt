@@ -1,0 +1,1 @@
+trident_add_test(experiment_config_test LABEL unit SOURCES config_test.cpp LIBS trident_experiment trident_config)
