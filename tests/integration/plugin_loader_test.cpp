@@ -99,7 +99,8 @@ TEST(PluginLoader, ScanOfTheFixtureFolderSurvivesEveryBrokenPlugin) {
     r.scan({kFixtures});
     std::vector<std::string> names;
     for (const auto& p : r.loaded()) names.push_back(p.manifest.name);
-    EXPECT_EQ(names, (std::vector<std::string>{"good_fixture", "throws_on_configure", "throws_on_create"}));
+    EXPECT_EQ(names,
+              (std::vector<std::string>{"good_fixture", "lax_registration", "throws_on_configure", "throws_on_create"}));
     EXPECT_EQ(r.refused().size(), 5u);  // descriptor_throws, name_mismatch, no_entry_points, not_a_library, wrong_abi
 }
 

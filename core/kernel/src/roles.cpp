@@ -21,13 +21,25 @@ std::string number(double v) {
     return s.str();
 }
 
-// Runs a call into a plugin; what is not a trident::Error becomes a PluginError naming the plugin.
+// Runs a call into a plugin. A trident::Error is thrown again as the kernel's own copy: the plugin's
+// exception object has its vtable in the plugin's library, which may be unloaded before a caller up
+// the stack reads it. Anything else becomes a PluginError naming the plugin and the call.
 template <class F>
 auto guarded(const std::string& who, const char* call, F&& f) -> decltype(f()) {
     try {
         return f();
-    } catch (const Error&) {
-        throw;
+    } catch (const ConfigError& e) {
+        const std::string what = e.what();
+        const auto& where = e.where();
+        throw ConfigError(where, where.empty() || what.size() < where.size() + 2 ? what : what.substr(where.size() + 2));
+    } catch (const FrameMismatchError& e) {
+        throw FrameMismatchError(e.what());
+    } catch (const DeviceError& e) {
+        throw DeviceError(e.what());
+    } catch (const PluginError& e) {
+        throw PluginError(e.what());
+    } catch (const Error& e) {
+        throw Error(e.what());
     } catch (const std::exception& e) {
         throw PluginError(who + ": " + call + " failed: " + e.what());
     } catch (...) {

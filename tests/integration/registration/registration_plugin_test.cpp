@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "trident/kernel/plugin_registry.hpp"
 
@@ -73,7 +74,10 @@ TEST(RegistrationPlugin, NamesBadParametersAndMixedFrames) {
     in = input();
     in.fixed.resize(2);
     in.moving.resize(2);
-    EXPECT_THROW(method->registerPoints(in), ConfigError);
+    const auto two = method->registerPoints(in);
+    EXPECT_FALSE(two.accepted);
+    EXPECT_EQ(two.refusal, "too_few_points");
+    EXPECT_FALSE(two.message.empty());
 }
 
 TEST(RegistrationPlugin, AFitBeyondTheConfiguredLimitIsRefusedNotReturned) {
@@ -83,13 +87,20 @@ TEST(RegistrationPlugin, AFitBeyondTheConfiguredLimitIsRefusedNotReturned) {
     method->configure(params(R"({"fle_mm": 0.5, "max_fre_mm": 0.2, "max_fiducial_error_mm": 0.4})"));
     auto in = input();
     in.moving[1].p += Eigen::Vector3d(0.6, 0.5, 0.0);  // FRE about 0.6 mm at that fiducial
-    try {
-        method->registerPoints(in);
-        ADD_FAILURE() << "a fit beyond the limits was returned";
-    } catch (const ConfigError& e) {
-        EXPECT_NE(std::string(e.what()).find("registration.max_fre_mm 0.2"), std::string::npos) << e.what();
-        EXPECT_NE(std::string(e.what()).find("fiducial 2"), std::string::npos) << e.what();
-    }
+    const auto refused = method->registerPoints(in);
+    EXPECT_FALSE(refused.accepted) << "a fit beyond the limits was accepted";
+    EXPECT_EQ(refused.refusal, "poor_fit");
+    EXPECT_NE(refused.message.find("registration.max_fre_mm 0.2"), std::string::npos) << refused.message;
+    EXPECT_NE(refused.message.find("fiducial 2"), std::string::npos) << refused.message;
+    EXPECT_EQ(refused.retouch, std::vector<int>{1});
+    EXPECT_EQ(nlohmann::json::parse(refused.report_json).at("accepted"), false);
+    // The site's limits (RegistrationInput::limits) apply when the parameters give none; the plugin's own
+    // limits only tighten them.
     method->configure(params(R"({"fle_mm": 0.5})"));
-    EXPECT_LT(method->registerPoints(in).fre_rms_mm, 1.0);
+    const auto accepted = method->registerPoints(in);
+    EXPECT_TRUE(accepted.accepted) << accepted.message;
+    EXPECT_LT(accepted.fre_rms_mm, 1.0);
+    in.limits.max_fre_mm = 0.2;
+    in.limits.max_fiducial_error_mm = 0.4;
+    EXPECT_FALSE(method->registerPoints(in).accepted);
 }
