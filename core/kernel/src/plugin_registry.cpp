@@ -35,9 +35,14 @@ void PluginRegistry::refuse(const fs::path& file, std::string reason) {
 }
 
 void PluginRegistry::scan(const std::vector<fs::path>& dirs, const LoadPolicy& policy) {
+    std::vector<fs::path> scanned;
     for (const auto& dir : dirs) {
         std::error_code ec;
         if (!fs::is_directory(dir, ec)) continue;
+        // A folder named twice (a site listing the bundled folder) is scanned once.
+        const auto canonical = fs::weakly_canonical(dir, ec);
+        if (std::find(scanned.begin(), scanned.end(), canonical) != scanned.end()) continue;
+        scanned.push_back(canonical);
         std::vector<fs::path> files;
         for (const auto& entry : fs::directory_iterator(dir, ec)) {
             if (entry.path().extension() == ".so") files.push_back(entry.path());

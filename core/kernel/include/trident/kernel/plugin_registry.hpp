@@ -50,7 +50,8 @@ public:
     PluginRegistry(const PluginRegistry&) = delete;
     PluginRegistry& operator=(const PluginRegistry&) = delete;
 
-    // Scans each folder (non-recursively, files ending in .so, in name order) and loads what passes.
+    // Scans each folder (non-recursively, files ending in .so, in name order; a folder given twice once) and
+    // loads what passes.
     void scan(const std::vector<std::filesystem::path>& dirs, const LoadPolicy& policy = {});
     // Loads one file; returns false and records the reason when it is refused.
     bool load(const std::filesystem::path& file, const LoadPolicy& policy = {});
