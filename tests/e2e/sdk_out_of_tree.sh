@@ -95,7 +95,9 @@ test ! -f "$work/case3/register.json"
 
 gui="$work/prefix/bin/trident-gui"
 if [ -x "$gui" ] && command -v xvfb-run > /dev/null; then
-    LIBGL_ALWAYS_SOFTWARE=1 xvfb-run -a -s "-screen 0 1600x1000x24" "$gui" "$work/site_reg.json" --benchmark \
+    # Leaks are gui_app_test's to check (with the X / GL / Qt suppressions of tests/gui/lsan.supp); here the
+    # question is which registration method the app used.
+    ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0" LIBGL_ALWAYS_SOFTWARE=1 xvfb-run -a -s "-screen 0 1600x1000x24" "$gui" "$work/site_reg.json" --benchmark \
         --case "$work/gui_case" > "$work/gui.out" 2> "$work/gui.err" || { cat "$work/gui.err"; exit 1; }
     grep -q '"plugin": "example_registration"' "$work/gui_case/phantom/register.json" 2>/dev/null \
         || grep -rq '"plugin": "example_registration"' "$work/gui_case" \
