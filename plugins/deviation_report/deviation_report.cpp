@@ -1,4 +1,4 @@
-// deviation_report: core/deviation as a Reporter (entry / exit / angle deviation, paper Fig. 9c and
+// deviation_report: core/patient/deviation as a Reporter (entry / exit / angle deviation, paper Fig. 9c and
 // Table 1; report.json, report.csv and a self-contained report.html with VTK or SVG plots).
 #include <fstream>
 #include <sstream>

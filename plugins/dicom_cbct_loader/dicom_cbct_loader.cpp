@@ -1,4 +1,4 @@
-// dicom_cbct_loader: DICOM CT/CBCT series (core/dicom) as a volume source.
+// dicom_cbct_loader: DICOM CT/CBCT series (core/patient/dicom) as a volume source.
 // Parameters: {"series_uid": "" (the only or largest series), "resample": true, "slice_spacing_mm": 0}.
 #include "trident/dicom/series.hpp"
 #include "trident/sdk/sdk.hpp"

@@ -1,4 +1,4 @@
-// fiducial_registration: core/registration's paired-point registration as a RegistrationMethod.
+// fiducial_registration: core/patient/registration's paired-point registration as a RegistrationMethod.
 // Parameters: {"fle_mm": 0.25, "outlier_factor": 3, "min_line_spread_mm": 1, "min_fiducials": 3,
 //              "max_fre_mm": -, "max_fiducial_error_mm": -}; the limits, when given, tighten the site's
 // (RegistrationInput::limits), never loosen them. The order is free unless RegistrationInput::ordered.

@@ -1,4 +1,4 @@
-// frame_folder: recorded frame triplets (BRIEF section 4 layout, core/frame_io) as a frame source.
+// frame_folder: recorded frame triplets (BRIEF section 4 layout, core/platform/frame_io) as a frame source.
 #include <thread>
 
 #include "trident/config/json_reader.hpp"

@@ -1,5 +1,5 @@
 if(NOT TARGET trident_genicam)
-    return()  # Aravis not found (core/genicam says so)
+    return()  # Aravis not found (core/platform/genicam says so)
 endif()
 trident_add_plugin(genicam_cameras genicam_cameras.cpp)
 target_link_libraries(genicam_cameras PRIVATE trident_genicam trident_config)

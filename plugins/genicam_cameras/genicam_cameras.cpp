@@ -1,4 +1,4 @@
-// genicam_cameras: GenICam cameras (USB3 Vision, GigE Vision) through Aravis (core/genicam) as a
+// genicam_cameras: GenICam cameras (USB3 Vision, GigE Vision) through Aravis (core/platform/genicam) as a
 // multi-camera frame source with hardware-triggered triplets and automatic reconnection.
 #include <fstream>
 #include <optional>

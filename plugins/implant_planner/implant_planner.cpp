@@ -1,4 +1,4 @@
-// implant_planner: core/planning's safety checks as a Planner.
+// implant_planner: core/patient/planning's safety checks as a Planner.
 //
 // params: {"anatomy": "anatomy.json" | {...},    optional; a file (relative to the site's folder) or the
 //                                                 anatomy itself (trident/planning/anatomy.hpp)

@@ -1,4 +1,4 @@
-// instrument_file: the calibrated instrument file of core/instrument_calibration (tip, axis, drill
+// instrument_file: the calibrated instrument file of core/calibration/instrument_calibration (tip, axis, drill
 // lengths, drill model geometry; `trident calibrate instrument` writes it) as an InstrumentModelSource.
 // Parameters: {"tool": NAME} (optional: refuse a file for another tool).
 #include "trident/instrument_calibration/instrument_file.hpp"

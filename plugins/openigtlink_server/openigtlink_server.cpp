@@ -1,4 +1,4 @@
-// openigtlink_server: the live tracking stream as OpenIGTLink (core/igt Server) for 3D Slicer and
+// openigtlink_server: the live tracking stream as OpenIGTLink (core/platform/igt Server) for 3D Slicer and
 // other IGT software. A tracking sink.
 #include <algorithm>
 #include <optional>

@@ -1,9 +1,10 @@
-// plus_recorder: records the tracking stream to a PLUS sequence file (core/igt), on its own writer
+// plus_recorder: records the tracking stream to a PLUS sequence file (core/platform/igt), on its own writer
 // thread so the tracking thread never waits for the disk. A tracking sink.
 #include <condition_variable>
 #include <deque>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <thread>
 
 #include "trident/config/json_reader.hpp"
@@ -74,7 +75,9 @@ public:
         {
             const std::lock_guard<std::mutex> lock(mutex_);
             if (!writer_thread_.joinable() || quit_) return;
-            if (queue_.size() >= queue_frames_ || !error_.empty()) {
+            // A failed recording (a full disk) is the shell's alarm: it drops this sink, tracking goes on.
+            if (!error_.empty()) throw std::runtime_error(error_);
+            if (queue_.size() >= queue_frames_) {
                 ++dropped_;
                 return;
             }

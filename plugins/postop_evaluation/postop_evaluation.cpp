@@ -1,5 +1,5 @@
-// postop_evaluation: core/postop_evaluation (ITK rigid registration of the post-operative CBCT to the
-// pre-operative one, the implant found and fitted near the plan, deviations by core/deviation) as a
+// postop_evaluation: core/patient/postop_evaluation (ITK rigid registration of the post-operative CBCT to the
+// pre-operative one, the implant found and fitted near the plan, deviations by core/patient/deviation) as a
 // PostopEvaluator. Parameters: {"search_radius_mm", "metal_hu"} (see trident/postop_evaluation/*.hpp).
 // A refusal (registration failed, implant not found) is returned as accepted = false with the reason.
 #include "trident/postop_evaluation/evaluate.hpp"

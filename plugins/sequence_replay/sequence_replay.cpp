@@ -1,4 +1,4 @@
-// sequence_replay: plays a PLUS sequence file (core/igt) as a tracker, with the recorded timing (or
+// sequence_replay: plays a PLUS sequence file (core/platform/igt) as a tracker, with the recorded timing (or
 // faster, slower, as fast as possible), optionally in a loop.
 #include <algorithm>
 #include <thread>

@@ -1,5 +1,5 @@
-// simulated_tracker: the pose-level simulator (core/simulation) as a tracker device, and the
-// image-level simulator (core/image_simulation) as a multi-camera frame source.
+// simulated_tracker: the pose-level simulator (core/simulator/simulation) as a tracker device, and the
+// image-level simulator (core/simulator/image_simulation) as a multi-camera frame source.
 #include <thread>
 
 #include "trident/config/tool_file.hpp"
@@ -70,7 +70,7 @@ public:
             }
         }
         const trident::config::JsonReader scene_reader(scene, config.source, config.pointer + "/scene");
-        scene_.emplace(trident::simulation::readScene(scene_reader, config.base_dir));
+        scene_.emplace(trident::image_simulation::readScene(scene_reader, config.base_dir));
         simulator_.emplace(scene_->rig, scene_->image);
     }
 
@@ -104,8 +104,8 @@ public:
     }
 
 private:
-    std::optional<trident::simulation::Scene> scene_;
-    std::optional<trident::simulation::ImageSimulator> simulator_;
+    std::optional<trident::image_simulation::Scene> scene_;
+    std::optional<trident::image_simulation::ImageSimulator> simulator_;
     bool realtime_ = true;
     std::uint64_t frames_ = 0;
     std::uint64_t next_ = 0;

@@ -1,4 +1,4 @@
-// trace_registration: core/surface_registration's marker-free registration as a RegistrationMethod.
+// trace_registration: core/patient/surface_registration's marker-free registration as a RegistrationMethod.
 // The enamel surface is extracted from RegistrationInput::volume (ITK segmentation, VTK surface; kept
 // for the next registration on the same volume), the trace (reference frame) matched to it by trimmed
 // point-to-plane ICP from the coarse start of the landmarks (fixed[k] picked in the image, moving[k]

@@ -1,4 +1,4 @@
-// trinocular_nir_tracker: the trinocular tracking pipeline (core/tracking) as a tracker device over
+// trinocular_nir_tracker: the trinocular tracking pipeline (core/optical/tracking) as a tracker device over
 // any frame source (simulated images, a recorded folder, real cameras).
 #include <atomic>
 

@@ -15,5 +15,8 @@ add_dependencies(tracking_cli_test trident)
 trident_add_test(calibrate_cli_test LABEL integration SOURCES calibrate_cli_test.cpp
     LIBS trident_kernel trident_instrument_calibration)
 add_dependencies(calibrate_cli_test trident)
+trident_add_test(clock_jump_test LABEL integration SOURCES clock_jump_test.cpp)
+target_compile_definitions(clock_jump_test PRIVATE TRIDENT_CLOCK_JUMP_SHIM="$<TARGET_FILE:clock_jump>")
+add_dependencies(clock_jump_test trident clock_jump simulated_tracker)
 # One folder per component.
 trident_add_component_dirs()

@@ -13,9 +13,8 @@ struct Result {
     std::string out;
 };
 
-// stdout, with stderr too when `with_stderr`.
-inline Result run(const std::string& args, bool with_stderr = true) {
-    const std::string cmd = std::string(TRIDENT_BIN) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
+// A shell command's exit code and stdout.
+inline Result runCommand(const std::string& cmd) {
     Result r;
     FILE* p = popen(cmd.c_str(), "r");
     if (!p) return r;
@@ -24,6 +23,11 @@ inline Result run(const std::string& args, bool with_stderr = true) {
     const int status = pclose(p);
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return r;
+}
+
+// trident's stdout, with stderr too when `with_stderr`.
+inline Result run(const std::string& args, bool with_stderr = true) {
+    return runCommand(std::string(TRIDENT_BIN) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null"));
 }
 
 inline Result runStdout(const std::string& args) { return run(args, false); }

@@ -114,10 +114,10 @@ int benchTracking(const std::string& dir, const std::string& cal, const std::vec
         if (frames.empty()) throw ConfigError(dir, "no frame triplets");
         source = dir;
     } else {
-        const auto scene = simulation::defaultScene(3);
+        const auto scene = image_simulation::defaultScene(3);
         rig = scene.rig;
         tools = scene.tools;
-        const simulation::ImageSimulator sim(scene.rig, scene.image);
+        const image_simulation::ImageSimulator sim(scene.rig, scene.image);
         // Consecutive frames of the pivoting motion, played forwards then backwards: no jumps, so
         // the ROI mode sees the motion it is made for.
         for (std::uint64_t i = 0; i < 16; ++i) frames.push_back(sim.render(scene.placed(i), i).frames);
@@ -194,10 +194,10 @@ Eigen::Isometry3d randomVisiblePose(const camera::CameraRig& rig, const ToolDefi
 }
 
 struct TruthIndex {
-    const simulation::TripletTruth& truth;
+    const image_simulation::TripletTruth& truth;
     // The true marker nearest to a world point, if within `radius`.
-    const simulation::MarkerTruth* nearest(const Eigen::Vector3d& x, double radius) const {
-        const simulation::MarkerTruth* best = nullptr;
+    const image_simulation::MarkerTruth* nearest(const Eigen::Vector3d& x, double radius) const {
+        const image_simulation::MarkerTruth* best = nullptr;
         double d = radius;
         for (const auto& m : truth.markers) {
             const double e = (m.world - x).norm();
@@ -260,11 +260,11 @@ camera::CameraRig loadCalibratedRig(const std::string& path, const camera::Camer
 }
 
 int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::string& calibration) {
-    auto scene = simulation::defaultScene(0, seed);
+    auto scene = image_simulation::defaultScene(0, seed);
     const auto& rig = scene.rig;
     std::optional<tracking::TrinocularPipeline> calibrated;
     if (!calibration.empty()) calibrated.emplace(loadCalibratedRig(calibration, rig), scene.tools);
-    const simulation::ImageSimulator sim(rig, scene.image);
+    const image_simulation::ImageSimulator sim(rig, scene.image);
     tracking::TrinocularPipeline pipeline(rig, scene.tools, {});
     MarkerAccuracy true_acc, cal_acc;
     std::mt19937_64 rng(seed);
@@ -279,14 +279,14 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
                                 ? std::max(detection.auto_k * read_noise, detection.auto_min_contrast)
                                 : detection.threshold - scene.image.sensor.background_dn;
     const double join_dn = contrast - 3.0 * read_noise;
-    const auto joined = [&](const simulation::TripletTruth& truth, const simulation::MarkerTruth& m,
+    const auto joined = [&](const image_simulation::TripletTruth& truth, const image_simulation::MarkerTruth& m,
                             const camera::CameraModel& cam) {
         for (const auto& q : truth.markers) {
             if (&q != &m && q.visible.at(cam.name()) && sim.bridgeSignalDn(cam, m.world, q.world) > join_dn) return true;
         }
         return false;
     };
-    const auto joinedAnywhere = [&](const simulation::TripletTruth& truth, const simulation::MarkerTruth& m) {
+    const auto joinedAnywhere = [&](const image_simulation::TripletTruth& truth, const image_simulation::MarkerTruth& m) {
         return std::any_of(rig.cameras.begin(), rig.cameras.end(), [&](const auto& cam) { return joined(truth, m, cam); });
     };
 
@@ -308,12 +308,12 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
     std::vector<Eigen::Vector3d> points_for_bound;  // true points
     int mismatched = 0, dropped_views = 0;
     std::uint64_t index = 0;
-    auto render = [&](const std::vector<simulation::PlacedTool>& placed, const simulation::Faults& faults) {
+    auto render = [&](const std::vector<image_simulation::PlacedTool>& placed, const image_simulation::Faults& faults) {
         return sim.render(placed, index++, faults);
     };
     // 1. Marker RMS over the working volume, trinocular and per pair.
     for (int f = 0; f < frames; ++f) {
-        std::vector<simulation::PlacedTool> placed;
+        std::vector<image_simulation::PlacedTool> placed;
         for (const auto& t : scene.tools) placed.push_back({t, randomVisiblePose(rig, t, rng, kNearMm, kFarMm)});
         const auto r = render(placed, {});
         const auto out = pipeline.process(r.frames);
@@ -420,7 +420,7 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
     // 3. One camera blocked: every tool still tracked (DEGRADED), marker RMS from the other two.
     // A tool-frame that is not DEGRADED is "unobservable" when one of its LEDs cannot be seen as its own
     // blob in one of the two remaining cameras: out of the image, or joined to another LED's disc there.
-    const auto unobservable = [&](const simulation::TripletTruth& truth, const std::string& tool,
+    const auto unobservable = [&](const image_simulation::TripletTruth& truth, const std::string& tool,
                                   const std::string& blocked_camera) {
         for (const auto& cam : rig.cameras) {
             if (cam.name() == blocked_camera) continue;
@@ -433,12 +433,12 @@ int benchAccuracy(int frames, std::uint64_t seed, bool as_json, const std::strin
     json blocked = json::object(), blocked_tracked = json::object(), blocked_statuses = json::object(),
          blocked_observable = json::object(), blocked_unobservable = json::object();
     for (const auto& cam : rig.cameras) {
-        simulation::Faults faults;
+        image_simulation::Faults faults;
         faults.blocked_cameras = {cam.name()};
         Stats s;
         int tracked = 0, total = 0, not_observable = 0;
         for (int f = 0; f < std::max(20, frames / 5); ++f) {
-            std::vector<simulation::PlacedTool> placed;
+            std::vector<image_simulation::PlacedTool> placed;
             for (const auto& t : scene.tools) placed.push_back({t, randomVisiblePose(rig, t, rng, 600.0, 1200.0)});
             const auto r = render(placed, faults);
             const auto out = pipeline.process(r.frames);

@@ -2,7 +2,7 @@
 //   the application shell: the site's tracker feeds its sinks and, with --case, the navigator of the case
 //   (guidance once a second, every frame in the case's session log, the navigate step recorded at the end).
 //   Without --headless it starts the clinical app (trident-gui) beside this binary.
-// The per-frame loop is the navigation engine's (core/navigation_engine); this command is a view of its
+// The per-frame loop is the navigation engine's (core/guidance/navigation_engine); this command is a view of its
 // snapshots: a status line once a second, the exit code, the navigate step at the end.
 #include <spdlog/spdlog.h>
 
@@ -197,9 +197,11 @@ Runner addRunCommand(CLI::App& app) {
             next_print += std::chrono::seconds(1);
             const auto snap = engine.snapshot();
             const auto& monitor = *snap->monitor;
-            const auto guidance = snap->guidanceAt(SteadyClock::now());
+            const auto shown = SteadyClock::now();
+            const auto guidance = snap->guidanceAt(shown);
+            const std::string tracker_problem = snap->trackerProblemAt(shown);
             if (opt->json) {
-                auto j = statusJson(elapsed(), monitor, snap->tracker_error);
+                auto j = statusJson(elapsed(), monitor, tracker_problem);
                 if (guidance) j["guidance"] = guidanceJson(*guidance);
                 for (const auto& r : snap->sinks) {
                     if (r.running) j["sinks"][r.plugin] = r.status_line;
@@ -220,7 +222,7 @@ Runner addRunCommand(CLI::App& app) {
                 }
                 std::cout << j.dump() << std::endl;
             } else {
-                printStatus(elapsed(), monitor, snap->tracker_error);
+                printStatus(elapsed(), monitor, tracker_problem);
                 if (guidance) std::cout << "  " << guidanceText(*guidance) << std::endl;
                 for (const auto& r : snap->sinks) {
                     if (r.running && !r.status_line.empty()) std::cout << "  " << r.plugin << ": " << r.status_line << std::endl;

@@ -36,7 +36,7 @@ Runner addSimulateCommand(CLI::App& app) {
         if (phantom_app->parsed()) return phantom();
         if (experiment_app->parsed()) return experiment();
         if (calibration_app->parsed()) return calibration();
-        simulation::Scene scene = opt->scene.empty() ? simulation::defaultScene() : simulation::loadScene(opt->scene);
+        image_simulation::Scene scene = opt->scene.empty() ? image_simulation::defaultScene() : image_simulation::loadScene(opt->scene);
         if (opt->seed >= 0) scene.image.seed = static_cast<std::uint64_t>(opt->seed);
         const std::filesystem::path out(opt->out);
         std::filesystem::create_directories(out / "tools");
@@ -44,13 +44,13 @@ Runner addSimulateCommand(CLI::App& app) {
         for (const auto& t : scene.tools) {
             std::ofstream(out / "tools" / (t.name + ".json")) << config::toJson(t).dump(2) << "\n";
         }
-        const simulation::ImageSimulator sim(scene.rig, scene.image);
+        const image_simulation::ImageSimulator sim(scene.rig, scene.image);
         std::ofstream truth(out / "truth.jsonl");
         for (int i = 0; i < opt->frames; ++i) {
             const auto index = static_cast<std::uint64_t>(i);
             const auto rendered = sim.render(scene.placed(index), index, scene.faults);
             frame_io::writeTriplet(out, rendered.frames);
-            truth << simulation::truthToJson(rendered.truth) << "\n";
+            truth << image_simulation::truthToJson(rendered.truth) << "\n";
             if ((i + 1) % 10 == 0 || i + 1 == opt->frames)
                 std::cerr << "\rrendered " << (i + 1) << "/" << opt->frames << std::flush;
         }

@@ -1,4 +1,4 @@
-// Camera calibration files, JSON (core/camera calibration_file.cpp); what loads is written and read back.
+// Camera calibration files, JSON (core/optical/camera calibration_file.cpp); what loads is written and read back.
 #include "fuzz_support.hpp"
 #include "trident/camera/calibration_file.hpp"
 

@@ -1,4 +1,4 @@
-// Camera calibration files, OpenCV YAML (core/camera_calibration opencv_yaml.cpp, cv::FileStorage).
+// Camera calibration files, OpenCV YAML (core/calibration/camera_calibration opencv_yaml.cpp, cv::FileStorage).
 #include "fuzz_support.hpp"
 #include "trident/camera_calibration/calibration.hpp"
 

@@ -1,4 +1,4 @@
-// Case folders (core/navigation workflow.cpp, case_setup.cpp): case.json as `trident case` reopens it, and
+// Case folders (core/guidance/navigation workflow.cpp, case_setup.cpp): case.json as `trident case` reopens it, and
 // the same JSON checked as the result of every step (what `trident case record` checks before it records).
 // The step files load_image.json and plan.json exist, the others do not.
 #include "fuzz_support.hpp"

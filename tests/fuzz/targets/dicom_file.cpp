@@ -1,4 +1,4 @@
-// One DICOM file (core/dicom): scanned alone (headers and HU range), then loaded as a one-file series.
+// One DICOM file (core/patient/dicom): scanned alone (headers and HU range), then loaded as a one-file series.
 #include "fuzz_support.hpp"
 #include "trident/dicom/series.hpp"
 

@@ -1,4 +1,4 @@
-// A DICOM series folder (core/dicom): the input holds up to 8 files (split at kFileSeparator), written
+// A DICOM series folder (core/patient/dicom): the input holds up to 8 files (split at kFileSeparator), written
 // as a folder, scanned, and its largest series loaded with and without resampling.
 #include "fuzz_support.hpp"
 #include "trident/dicom/series.hpp"

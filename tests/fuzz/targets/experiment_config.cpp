@@ -1,4 +1,4 @@
-// Simulated experiment configuration (core/experiment config.cpp).
+// Simulated experiment configuration (core/simulator/experiment config.cpp).
 #include "fuzz_support.hpp"
 #include "trident/experiment/experiment.hpp"
 

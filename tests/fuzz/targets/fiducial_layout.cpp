@@ -1,4 +1,4 @@
-// The locating tube's fiducial layout (core/registration layout.cpp).
+// The locating tube's fiducial layout (core/patient/registration layout.cpp).
 #include "fuzz_support.hpp"
 #include "trident/registration/layout.hpp"
 

@@ -1,4 +1,4 @@
-// Frame folders' images (core/frame_io frame_folder.cpp): one file as NNNNNN_middle.png, listed and read
+// Frame folders' images (core/platform/frame_io frame_folder.cpp): one file as NNNNNN_middle.png, listed and read
 // as a triplet (with an expected size) and alone.
 #include "fuzz_support.hpp"
 #include "trident/frame_io/frame_folder.hpp"

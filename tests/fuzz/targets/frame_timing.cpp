@@ -1,4 +1,4 @@
-// Frame folders' timing.csv (core/frame_io frame_folder.cpp loadTiming), and a triplet read with it: the
+// Frame folders' timing.csv (core/platform/frame_io frame_folder.cpp loadTiming), and a triplet read with it: the
 // cameras of the first frame in the file get a 2x2 image each, so that readTriplet takes their rows
 // (trigger index, timestamp) rather than refusing a frame that is not there.
 #include <algorithm>

@@ -1,4 +1,4 @@
-// OpenIGTLink messages as core/igt's client decodes them (igtl_codec.cpp): the bytes as one message, and as
+// OpenIGTLink messages as core/platform/igt's client decodes them (igtl_codec.cpp): the bytes as one message, and as
 // a stream fed in pieces (the piece sizes are taken from the first byte). A ProtocolError is the decoder's
 // refusal. The server reads what clients send only to discard it (server.cpp drain()): nothing to decode.
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Instrument model files (core/instrument_calibration instrument_file.cpp).
+// Instrument model files (core/calibration/instrument_calibration instrument_file.cpp).
 #include "fuzz_support.hpp"
 #include "trident/instrument_calibration/instrument_file.hpp"
 

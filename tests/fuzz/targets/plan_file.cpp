@@ -1,4 +1,4 @@
-// Planning files (core/planning): the plan, the anatomy (nerve canal, teeth) and the implant library, each
+// Planning files (core/patient/planning): the plan, the anatomy (nerve canal, teeth) and the implant library, each
 // tried on the same JSON.
 #include "fuzz_support.hpp"
 #include "trident/planning/anatomy.hpp"

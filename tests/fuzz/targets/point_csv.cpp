@@ -1,4 +1,4 @@
-// Registration point lists (core/registration point_io.cpp): the CSV file, and its first line as a
+// Registration point lists (core/patient/registration point_io.cpp): the CSV file, and its first line as a
 // command-line point ("x,y,z").
 #include "fuzz_support.hpp"
 #include "trident/registration/point_io.hpp"

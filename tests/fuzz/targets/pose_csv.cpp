@@ -1,4 +1,4 @@
-// Pose CSV files (core/instrument_calibration pose_io.cpp): 16 values a row.
+// Pose CSV files (core/calibration/instrument_calibration pose_io.cpp): 16 values a row.
 #include "fuzz_support.hpp"
 #include "trident/instrument_calibration/pose_io.hpp"
 

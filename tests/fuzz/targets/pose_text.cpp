@@ -1,4 +1,4 @@
-// Pose text files (core/instrument_calibration pose_io.cpp): one 4x4 matrix a file, read alone and as a folder.
+// Pose text files (core/calibration/instrument_calibration pose_io.cpp): one 4x4 matrix a file, read alone and as a folder.
 #include "fuzz_support.hpp"
 #include "trident/instrument_calibration/pose_io.hpp"
 

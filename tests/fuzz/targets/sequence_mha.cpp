@@ -1,4 +1,4 @@
-// PLUS sequence files (core/igt sequence_file.cpp, tracking_sequence.cpp): the header and frame fields,
+// PLUS sequence files (core/platform/igt sequence_file.cpp, tracking_sequence.cpp): the header and frame fields,
 // then the poses of the first transform it names, relative to the tracker and to another tool.
 #include "fuzz_support.hpp"
 #include "trident/igt/sequence_file.hpp"

@@ -1,4 +1,4 @@
-// Navigation session logs (core/navigation session_log.cpp), as `trident replay` reads them.
+// Navigation session logs (core/guidance/navigation session_log.cpp), as `trident replay` reads them.
 #include "fuzz_support.hpp"
 #include "trident/navigation/session_log.hpp"
 

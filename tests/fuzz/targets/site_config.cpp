@@ -1,4 +1,4 @@
-// The site configuration (core/kernel loadSiteConfig). The site file is written to <tmp>/sites/ beside a
+// The site configuration (core/platform/kernel loadSiteConfig). The site file is written to <tmp>/sites/ beside a
 // copy of resources/tools, so the in-tree sites' relative tool paths resolve as they do in the tree.
 #include "fuzz_support.hpp"
 #include "trident/kernel/site_config.hpp"

@@ -1,4 +1,4 @@
-// Tool definition files (core/config tool_file.cpp, through readJsonFile / parseJson / JsonReader).
+// Tool definition files (core/platform/config tool_file.cpp, through readJsonFile / parseJson / JsonReader).
 #include "fuzz_support.hpp"
 #include "trident/config/tool_file.hpp"
 

@@ -1,5 +1,5 @@
 // genicam_fake_camera: one Aravis fake GigE Vision camera (ArvGvFakeCamera) serving frames that
-// Trident's image simulator renders for one camera of a scene (core/image_simulation). Frame n of
+// Trident's image simulator renders for one camera of a scene (core/simulator/image_simulation). Frame n of
 // the scene is the one whose time on the 1/rate grid of the wall clock matches the fake camera's
 // frame timestamp, so that several such processes serve consistent triplets.
 //
@@ -29,8 +29,8 @@ std::atomic<bool> g_stop{false};
 void onSignal(int) { g_stop = true; }
 
 struct Renderer {
-    trident::simulation::Scene scene;
-    std::optional<trident::simulation::ImageSimulator> simulator;
+    trident::image_simulation::Scene scene;
+    std::optional<trident::image_simulation::ImageSimulator> simulator;
     std::string camera;
     double rate_hz = 30.0;
     std::uint64_t frames = 0;
@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
     }
     Renderer r;
     try {
-        r.scene = trident::simulation::loadScene(scene_file);
+        r.scene = trident::image_simulation::loadScene(scene_file);
         const auto& cam = r.scene.rig.at(camera);
         trident::camera::CameraRig one;
         one.cameras.push_back(cam);  // render only this camera

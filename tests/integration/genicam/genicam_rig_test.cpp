@@ -127,7 +127,7 @@ protected:
 #endif
         const std::string why = rig_.up();
         if (!why.empty()) GTEST_SKIP() << "GigE Vision fake-camera rig unavailable: " << why;
-        scene_ = trident::simulation::loadScene(GENICAM_SCENE);
+        scene_ = trident::image_simulation::loadScene(GENICAM_SCENE);
         for (int k = 0; k < 3; ++k) rig_.start(k, GENICAM_SCENE);
 
         registry_.scan({TRIDENT_PLUGIN_DIR}, {{"genicam_cameras", "trinocular_nir_tracker"}, {}, false});
@@ -266,7 +266,7 @@ protected:
     std::string trigger_mode_ = "free_run";
     FakeRig rig_;
     trident::test::TempDir tmp_;
-    trident::simulation::Scene scene_;
+    trident::image_simulation::Scene scene_;
     trident::kernel::PluginRegistry registry_;
     std::vector<trident::ToolDefinition> tools_;
     std::filesystem::path stats_file_;

@@ -12,6 +12,7 @@
 
 #include "../../unit/test_files.hpp"
 #include "../cli_run.hpp"
+#include "trident/igt/sequence_file.hpp"
 
 using nlohmann::json;
 using trident::test::run;
@@ -206,4 +207,70 @@ TEST(CaseCli, RunNavigatesTheCaseLiveAndItsLogReplaysExactly) {
     // A new registration makes the navigation no longer valid: it must be redone.
     ASSERT_EQ(run(f.record("register", f.registration)).code, 0);
     EXPECT_EQ(stateOf(caseStatus(f.case_dir), "navigate"), "available");
+}
+
+// A full disk while navigating: the case (with its session log) and a PLUS recording on a 192 KiB tmpfs in a
+// private mount namespace. Tracking and guidance go on, both failures are alarms that say where the file
+// stopped, and what was written before is complete and readable.
+TEST(CaseCli, AFullDiskIsAnAlarmAndWhatWasWrittenStaysReadable) {
+    if (std::system("unshare -rm true > /dev/null 2>&1") != 0) {
+        GTEST_SKIP() << "no mount namespace here (unshare -rm refused): the full-disk case is not run";
+    }
+    CaseFixture f;
+    for (const auto& [step, file] : {std::pair{"load_image", f.image}, std::pair{"plan", f.plan},
+                                     std::pair{"calibrate_instrument", f.instrument},
+                                     std::pair{"register", f.registration}}) {
+        ASSERT_EQ(run(f.record(step, file)).code, 0) << step;
+    }
+    const auto full = f.dir.path() / "full";  // the tmpfs mount point
+    const auto out = f.dir.path() / "out";    // what is copied off the tmpfs before the namespace ends
+    std::filesystem::create_directories(full);
+    std::filesystem::create_directories(out);
+    std::ifstream in(f.site);
+    json s = json::parse(in);
+    s["sinks"] = json::array({{{"plugin", "plus_recorder"}, {"params", {{"file", (full / "recording.mha").string()}}}}});
+    const auto site = f.dir.write("site_full.json", s.dump(2));
+    const std::string script =
+        "mount -t tmpfs -o size=192k tmpfs " + full.string() + " && cp -a " + f.case_dir.string() + " " +
+        (full / "case").string() + " && " + TRIDENT_BIN + " run " + site.string() +
+        " --headless --json --duration 6 --case " + (full / "case").string() + " > " + (out / "status.jsonl").string() +
+        " 2> " + (out / "stderr.txt").string() + "; echo $? > " + (out / "rc").string() + "; cp -a " +
+        full.string() + "/. " + (out / "full").string() + "/";
+    ASSERT_EQ(std::system(("mkdir -p " + (out / "full").string() + " && unshare -rm sh -c '" + script + "'").c_str()), 0);
+
+    const auto text = [](const std::filesystem::path& p) {
+        std::ifstream i(p);
+        std::stringstream ss;
+        ss << i.rdbuf();
+        return ss.str();
+    };
+    const std::string err = text(out / "stderr.txt");
+    // Both alarms, each saying where its file stopped.
+    EXPECT_NE(err.find("session log stopped after "), std::string::npos) << err;
+    EXPECT_NE(err.find("recording stopped at frame "), std::string::npos) << err;
+    EXPECT_NE(err.find("complete frames before, readable"), std::string::npos) << err;
+
+    // Guidance went on to the end of the run.
+    std::istringstream lines(text(out / "status.jsonl"));
+    std::vector<json> status;
+    for (std::string line; std::getline(lines, line);) status.push_back(json::parse(line));
+    ASSERT_GE(status.size(), 5u) << text(out / "status.jsonl");
+    for (const auto& st : status) EXPECT_EQ(st.at("guidance").at("state"), "VALID") << st.dump();
+
+    // The session log: complete lines only; it replays.
+    std::filesystem::path log;
+    for (const auto& e : std::filesystem::directory_iterator(out / "full" / "case")) {
+        if (e.path().extension() == ".jsonl") log = e.path();
+    }
+    ASSERT_FALSE(log.empty()) << "no session log in the case";
+    const std::string log_text = text(log);
+    ASSERT_FALSE(log_text.empty());
+    EXPECT_EQ(log_text.back(), '\n') << "the session log ends with an incomplete line";
+    const auto replay = runStdout("replay " + log.string() + " --json");
+    EXPECT_EQ(replay.code, 0) << replay.out;
+
+    // The recording: finished, readable, with the frames it says it kept.
+    const auto sequence = trident::igt::readSequence(out / "full" / "recording.mha");
+    EXPECT_GT(sequence.frames.size(), 10u);
+    EXPECT_EQ(sequence.dim_size[2], static_cast<std::int64_t>(sequence.frames.size()));
 }

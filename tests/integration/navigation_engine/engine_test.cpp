@@ -151,6 +151,50 @@ TEST(NavigationEngine, ATrackerPluginThatThrowsIsAnAlarmAndAStoppedTrackerNotACr
     EXPECT_EQ(engine.snapshot()->monitor->frames(), 5u);
 }
 
+TEST(NavigationEngine, ATrackerThatBlocksInNextFrameIsReportedStalledWithinTheStaleLimit) {
+    test::TempDir dir;
+    const auto site = simulatorSite(dir, {{"tracker", {{"plugin", "stalling_fixture"}, {"params", nullptr}}}});
+    kernel::Session session(site);
+    NavigationEngine engine(session);
+    ASSERT_TRUE(engine.start().tracker_started);
+    // Navigating (the fixture's frames hold no tools: the guidance is INVALID, but there is guidance to show).
+    navigation::NavigatorOptions o;
+    o.stale_after_ms = engine.options().stale_after_ms;
+    const Eigen::Vector3d entry(0.0, 0.0, 0.0);
+    engine.setNavigation(std::make_unique<navigation::Navigator>(
+                             handpiece(site), RigidTransform(frames::kReference, frames::kImage),
+                             navigation::PlannedAxis{entry, entry + Eigen::Vector3d(0, 0, 8)}, o, &session.events()),
+                         {});
+    const double stale_ms = site.safety.stale_after_ms;
+
+    // The rule: a running loop silent for longer than the stale limit is stalled, and not before.
+    ASSERT_TRUE(waitFor([&] { return engine.snapshot()->frame.has_value(); }));
+    const auto early = engine.snapshot();
+    const auto at = [&](double ms) { return early->published + std::chrono::microseconds(static_cast<long>(ms * 1000)); };
+    EXPECT_FALSE(early->stalledAt(at(stale_ms - 1.0)));
+    ASSERT_TRUE(early->stalledAt(at(stale_ms + 1.0)));
+    EXPECT_EQ(early->stalledAt(at(stale_ms + 1.0))->rfind("tracker stalled: no answer from the tracking loop for ", 0), 0u);
+
+    // The twentieth nextFrame blocks for 1.5 s: every view that asks sees the stall, the guidance is not live.
+    ASSERT_TRUE(waitFor([&] { return engine.snapshot()->stalledAt(SteadyClock::now()).has_value(); }));
+    const auto now = SteadyClock::now();
+    const auto stalled = engine.snapshot();
+    EXPECT_TRUE(stalled->running);
+    EXPECT_EQ(stalled->trackerProblemAt(now).rfind("tracker stalled", 0), 0u) << stalled->trackerProblemAt(now);
+    const auto guidance = stalled->guidanceAt(now);
+    ASSERT_TRUE(guidance);
+    EXPECT_EQ(guidance->state, navigation::GuidanceState::INVALID);
+    EXPECT_EQ(guidance->reason.rfind("tracker stalled", 0), 0u) << guidance->reason;
+    EXPECT_LE(stalled->processed, 21u);
+
+    // When the call returns, frames flow again and the stall is over.
+    ASSERT_TRUE(waitFor([&] { return engine.snapshot()->processed > 30; }, 5s));
+    const auto after = engine.snapshot();
+    EXPECT_FALSE(after->stalledAt(after->published));
+    EXPECT_TRUE(after->tracker_error.empty());
+    engine.shutdown();
+}
+
 TEST(NavigationEngine, ASinkThatThrowsIsDroppedAndTrackingGoesOn) {
     test::TempDir dir;
     const auto site = simulatorSite(dir, {{"sinks", json::array({{{"plugin", "engine_fixture"}},

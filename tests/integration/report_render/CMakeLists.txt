@@ -4,7 +4,7 @@ if(NOT TARGET trident_report_render)
     return()
 endif()
 if(NOT TARGET MPI::MPI_C)
-    add_library(MPI::MPI_C INTERFACE IMPORTED)  # see core/report_render
+    add_library(MPI::MPI_C INTERFACE IMPORTED)  # see core/platform/report_render
 endif()
 find_package(VTK 9 QUIET COMPONENTS CommonCore CommonDataModel IOImage)
 if(NOT VTK_FOUND)

@@ -8,7 +8,7 @@
 #include "trident/camera_calibration/board_target.hpp"
 
 namespace cc = trident::camera_calibration;
-namespace sim = trident::simulation;
+namespace image_simulation = trident::image_simulation;
 
 namespace {
 
@@ -103,7 +103,7 @@ TEST(BoardDetection, RenderedChessboardMatchesTruthInOrder) {
                          Eigen::AngleAxisd(roll_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()))
                             .toRotationMatrix();
         pose.translation() = Eigen::Vector3d(10, -5, 850) - pose.linear() * Eigen::Vector3d(80, 50, 0);
-        const auto images = sim::renderTarget(rig, target, pose, 7);
+        const auto images = image_simulation::renderTarget(rig, target, pose, 7);
         for (const auto& cam : rig.cameras) {
             std::size_t found = 0;
             const double rms = detectionRms(spec, cam, cc::test::toMat(images.at(cam.name())), pose, found);
@@ -125,7 +125,7 @@ TEST(BoardDetection, RenderedCharucoMatchesTruth) {
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.3, 1, 0).normalized()).toRotationMatrix();
     pose.translation() = Eigen::Vector3d(0, 10, 1000) - pose.linear() * Eigen::Vector3d(100, 70, 0);
-    const auto images = sim::renderTarget(rig, target, pose, 3);
+    const auto images = image_simulation::renderTarget(rig, target, pose, 3);
     for (const auto& cam : rig.cameras) {
         std::size_t found = 0;
         const double rms = detectionRms(spec, cam, cc::test::toMat(images.at(cam.name())), pose, found);

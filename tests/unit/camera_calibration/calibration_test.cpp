@@ -11,7 +11,7 @@
 #include "trident/camera_calibration/calibration.hpp"
 
 namespace cc = trident::camera_calibration;
-namespace sim = trident::simulation;
+namespace image_simulation = trident::image_simulation;
 using cc::test::angleDeg;
 
 namespace {
@@ -21,7 +21,7 @@ struct Fixture {
     cc::BoardSpec spec;
     std::vector<Eigen::Isometry3d> poses;
     Fixture(int n, std::uint64_t seed) {
-        poses = sim::boardPosesForCalibration(rig, cc::planarTarget(spec), n, seed);
+        poses = image_simulation::boardPosesForCalibration(rig, cc::planarTarget(spec), n, seed);
     }
 };
 
@@ -114,11 +114,11 @@ TEST(Calibration, DropsAndNamesAnOutlierView) {
 TEST(Calibration, WarnsWhenBoardsCoverLittleOfTheImageOrDepth) {
     trident::camera::CameraRig rig = trident::camera::makeSimulatedRig();
     cc::BoardSpec spec;
-    sim::PoseSpreadSpec narrow;
+    image_simulation::PoseSpreadSpec narrow;
     narrow.depth_min_mm = 880;
     narrow.depth_max_mm = 920;
     narrow.max_tilt_deg = 30;
-    const auto poses = sim::boardPosesForCalibration(rig, cc::planarTarget(spec), 10, 4, narrow);
+    const auto poses = image_simulation::boardPosesForCalibration(rig, cc::planarTarget(spec), 10, 4, narrow);
     // Small lateral spread: keep the boards near the image centre.
     std::vector<Eigen::Isometry3d> central;
     for (auto p : poses) {

@@ -9,7 +9,7 @@
 #include "trident/camera_calibration/calibration.hpp"
 
 namespace cc = trident::camera_calibration;
-namespace sim = trident::simulation;
+namespace image_simulation = trident::image_simulation;
 using cc::test::angleDeg;
 
 namespace {
@@ -17,11 +17,11 @@ namespace {
 void checkAgainstTruth(const cc::BoardSpec& spec, int n_views, std::uint64_t seed, const std::string& label) {
     const auto rig = trident::camera::makeSimulatedRig();
     const auto target = cc::planarTarget(spec);
-    const auto poses = sim::boardPosesForCalibration(rig, target, n_views, seed);
+    const auto poses = image_simulation::boardPosesForCalibration(rig, target, n_views, seed);
     std::vector<std::map<std::string, cv::Mat>> views;
     for (std::size_t v = 0; v < poses.size(); ++v) {
         std::map<std::string, cv::Mat> m;
-        for (const auto& [name, img] : sim::renderTarget(rig, target, poses[v], seed * 1000 + v))
+        for (const auto& [name, img] : image_simulation::renderTarget(rig, target, poses[v], seed * 1000 + v))
             m[name] = cc::test::toMat(img);
         views.push_back(std::move(m));
     }

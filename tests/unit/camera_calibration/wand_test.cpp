@@ -12,7 +12,7 @@
 #include "trident/image_simulation/wand_renderer.hpp"
 
 namespace cc = trident::camera_calibration;
-namespace sim = trident::simulation;
+namespace image_simulation = trident::image_simulation;
 using cc::test::angleDeg;
 
 namespace {
@@ -104,7 +104,7 @@ TEST(WandSearch, LabelsTheLedsAndIgnoresStrayBlobs) {
               std::string::npos);
 }
 
-// Rendered frames: the tracker's LED renderer (blur 0.7 px, read noise 2 DN, 8-bit), core/detection,
+// Rendered frames: the tracker's LED renderer (blur 0.7 px, read noise 2 DN, 8-bit), core/optical/detection,
 // true intrinsics (as from a prior board calibration). The bright 3 mm LEDs give centroids good to
 // ~0.006 px RMS (the BA residual), so with 40 frames the poses come out to ~0.0002 deg and ~0.002 mm
 // (seed 7) and the free wand length to ~0.003 mm std. The limits (0.002 deg, 0.03 mm, length worst
@@ -113,11 +113,11 @@ TEST(WandCalibration, RenderedFramesRecoverTheTruth) {
     const auto rig = trident::camera::makeSimulatedRig({});
     const cc::WandSpec spec;
     const int n = 40;
-    const auto poses = sim::wandPosesForCalibration(rig, spec.leds_mm, n, 7);
-    sim::ImageSimulatorSettings settings;
+    const auto poses = image_simulation::wandPosesForCalibration(rig, spec.leds_mm, n, 7);
+    image_simulation::ImageSimulatorSettings settings;
     settings.seed = 7;
-    const sim::ImageSimulator simulator(rig, settings);
-    const auto tool = sim::wandTool(spec.leds_mm);
+    const image_simulation::ImageSimulator simulator(rig, settings);
+    const auto tool = image_simulation::wandTool(spec.leds_mm);
     const auto read = [&](std::size_t v) {
         const auto r = simulator.render({{tool, poses[v]}}, v);
         std::map<std::string, trident::Image> images;
@@ -153,7 +153,7 @@ TEST(WandCalibration, NominalIntrinsicsRefined) {
     const auto rig = trident::camera::makeSimulatedRig({});
     const cc::WandSpec spec;
     const int n = 80;
-    const auto poses = sim::wandPosesForCalibration(rig, spec.leds_mm, n, 11);
+    const auto poses = image_simulation::wandPosesForCalibration(rig, spec.leds_mm, n, 11);
     const auto dets = analyticDetections(rig, spec, poses, 0.05, 3);
     std::map<std::string, trident::camera::Intrinsics> nominal;
     for (const auto& c : rig.cameras) nominal[c.name()] = cc::nominalIntrinsics(2048, 1088, 2909.0);
@@ -176,7 +176,7 @@ TEST(WandCalibration, NominalIntrinsicsRefined) {
 TEST(WandCalibration, RefusesTooFewFrames) {
     const auto rig = trident::camera::makeSimulatedRig({});
     const cc::WandSpec spec;
-    const auto poses = sim::wandPosesForCalibration(rig, spec.leds_mm, 10, 2);
+    const auto poses = image_simulation::wandPosesForCalibration(rig, spec.leds_mm, 10, 2);
     try {
         cc::calibrateRigWandFromDetections(analyticDetections(rig, spec, poses, 0.05, 1), 10, spec,
                                            trueIntrinsics(rig));
@@ -191,11 +191,11 @@ TEST(WandCalibration, RefusesPoorCoverage) {
     const auto rig = trident::camera::makeSimulatedRig({});
     const cc::WandSpec spec;
     // 30 frames, all near the centre of the field of view at 880-920 mm: a small patch of each image.
-    sim::WandSpreadSpec narrow;
+    image_simulation::WandSpreadSpec narrow;
     narrow.depth_min_mm = 880;
     narrow.depth_max_mm = 920;
     narrow.max_out_of_plane_deg = 10;
-    auto poses = sim::wandPosesForCalibration(rig, spec.leds_mm, 30, 4, narrow);
+    auto poses = image_simulation::wandPosesForCalibration(rig, spec.leds_mm, 30, 4, narrow);
     // All frames the same way round near the centre: the LEDs cover a thin band of each image.
     for (auto& p : poses) {
         const Eigen::Vector3d jitter = 0.02 * (p.translation() - Eigen::Vector3d(0, 0, p.translation().z()));
@@ -213,7 +213,7 @@ TEST(WandCalibration, RefusesPoorCoverage) {
     narrow.max_out_of_plane_deg = 0;
     narrow.depth_min_mm = 1100;
     narrow.depth_max_mm = 1150;
-    const auto slab = sim::wandPosesForCalibration(rig, spec.leds_mm, 40, 5, narrow);
+    const auto slab = image_simulation::wandPosesForCalibration(rig, spec.leds_mm, 40, 5, narrow);
     try {
         cc::calibrateRigWandFromDetections(analyticDetections(rig, spec, slab, 0.05, 1), 40, spec,
                                            trueIntrinsics(rig));

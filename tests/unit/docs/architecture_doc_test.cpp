@@ -1,7 +1,8 @@
 // docs/architecture.md against the source tree: the layout section lists exactly the folders of core/ and
 // plugins/ that build something (have a CMakeLists.txt), each core row names the libraries its folder
 // builds, each plugin row the kinds its descriptor fills; and the page names the SDK version and plugin
-// ABI of sdk/version.hpp.
+// ABI of sdk/version.hpp. The tree itself: core/ is grouped by subsystem (core/<subsystem>/<library>/),
+// each library's public headers sit in include/trident/<library>/ and declare namespace trident::<library>.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -70,7 +71,7 @@ std::set<std::string> codeSpans(const std::string& cell) {
 }
 
 struct LayoutRow {
-    std::string folder;              // "core/camera", "plugins/frame_folder"
+    std::string folder;              // "core/optical/camera", "plugins/frame_folder"
     std::vector<std::string> cells;  // the whole row
     int line = 0;                    // in the page, 1-based
 };
@@ -84,7 +85,7 @@ struct Layout {
 
 Layout readLayout() {
     std::istringstream page(readFile(kSource / kPage));
-    static const std::regex folder(R"(^`((core|plugins)/[A-Za-z0-9_.-]+)/?`$)");
+    static const std::regex folder(R"(^`((core/[A-Za-z0-9_.-]+|plugins)/[A-Za-z0-9_.-]+)/?`$)");
     Layout layout;
     bool inside = false;
     int number = 0;
@@ -103,13 +104,22 @@ Layout readLayout() {
     return layout;
 }
 
-// The folders under `root` (core, plugins) that have a CMakeLists.txt: what the build adds.
+// The folders under `root` that have a CMakeLists.txt: what the build adds.
 std::set<std::string> treeFolders(const std::string& root) {
     std::set<std::string> out;
     for (const auto& entry : fs::directory_iterator(kSource / root)) {
         if (entry.is_directory() && fs::exists(entry.path() / "CMakeLists.txt")) {
             out.insert(root + "/" + entry.path().filename().string());
         }
+    }
+    return out;
+}
+
+// The library folders of core/: core/<subsystem>/<library>.
+std::set<std::string> coreLibraryFolders() {
+    std::set<std::string> out;
+    for (const auto& group : treeFolders("core")) {
+        for (const auto& library : treeFolders(group)) out.insert(library);
     }
     return out;
 }
@@ -154,7 +164,7 @@ TEST(ArchitectureDoc, LayoutListsEveryCoreLibraryAndPluginOfTheTree) {
     }
     EXPECT_TRUE(repeated.empty()) << kPage << " lists these folders twice: " << join(repeated);
 
-    std::set<std::string> tree = treeFolders("core");
+    std::set<std::string> tree = coreLibraryFolders();
     for (const auto& p : treeFolders("plugins")) tree.insert(p);
     ASSERT_FALSE(tree.empty()) << "no folder with a CMakeLists.txt under " << (kSource / "core").string();
 
@@ -190,6 +200,47 @@ TEST(ArchitectureDoc, EachPluginRowNamesTheKindsItsDescriptorFills) {
         const auto named = codeSpans(row.cells[1]);
         EXPECT_EQ(named, filled) << kPage << ":" << row.line << ": " << row.folder << " fills " << join(filled)
                                  << "; the row names " << join(named);
+    }
+}
+
+TEST(CoreLayout, CoreIsGroupedBySubsystemWithOneLibraryFolderEach) {
+    for (const auto& entry : fs::directory_iterator(kSource / "core")) {
+        if (!entry.is_directory()) continue;
+        const std::string group = "core/" + entry.path().filename().string();
+        EXPECT_TRUE(fs::exists(entry.path() / "CMakeLists.txt")) << group << " has no CMakeLists.txt";
+        EXPECT_FALSE(fs::exists(entry.path() / "include") || fs::exists(entry.path() / "src"))
+            << group << " is a subsystem folder: its libraries go in " << group << "/<library>/";
+        EXPECT_FALSE(treeFolders(group).empty()) << group << " holds no library folder";
+    }
+}
+
+TEST(CoreLayout, PublicHeadersSitInTheirLibrarysFolderAndNamespace) {
+    static const std::regex opened(R"(^namespace (trident(::[A-Za-z0-9_]+)*) \{)", std::regex::ECMAScript | std::regex::multiline);
+    const auto libraries = coreLibraryFolders();
+    ASSERT_FALSE(libraries.empty());
+    for (const auto& folder : libraries) {
+        const std::string library = fs::path(folder).filename().string();
+        const fs::path include = kSource / folder / "include" / "trident";
+        ASSERT_TRUE(fs::is_directory(include / library)) << folder << " has no include/trident/" << library << "/";
+        for (const auto& entry : fs::directory_iterator(include)) {
+            EXPECT_EQ(entry.path().filename().string(), library)
+                << folder << ": public headers belong in include/trident/" << library << "/, not "
+                << entry.path().filename().string();
+        }
+        for (const auto& entry : fs::recursive_directory_iterator(include / library)) {
+            if (!entry.is_regular_file() || entry.path().extension() != ".hpp") continue;
+            const std::string text = readFile(entry.path());
+            std::set<std::string> namespaces;  // the trident namespaces the header opens
+            for (std::sregex_iterator it(text.begin(), text.end(), opened), end; it != end; ++it) {
+                namespaces.insert((*it)[1]);
+            }
+            if (namespaces.empty()) continue;  // an umbrella header that only includes others
+            const std::string own = "trident::" + library;
+            bool declaresOwn = false;
+            for (const auto& n : namespaces) declaresOwn = declaresOwn || n == own || n.rfind(own + "::", 0) == 0;
+            EXPECT_TRUE(declaresOwn) << fs::relative(entry.path(), kSource).string() << " declares "
+                                     << join(namespaces) << ", not " << own;
+        }
     }
 }
 

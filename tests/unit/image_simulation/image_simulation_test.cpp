@@ -14,7 +14,7 @@
 #include "trident/image_simulation/scene.hpp"
 
 using namespace trident;
-using namespace trident::simulation;
+using namespace trident::image_simulation;
 
 namespace {
 

@@ -5,7 +5,7 @@
 #include "trident/tracking/pipeline.hpp"
 
 using namespace trident;
-using namespace trident::simulation;
+using namespace trident::image_simulation;
 using trident::tracking::TrinocularPipeline;
 
 namespace {

@@ -128,7 +128,7 @@ TrackingSnapshot TrackingService::snapshot(SteadyClock::time_point at) const {
     TrackingSnapshot s;
     s.taken = at;
     s.running = e->running;
-    s.error = e->tracker_error.empty() && !e->running ? start_error_ : e->tracker_error;
+    s.error = e->tracker_error.empty() && !e->running ? start_error_ : e->trackerProblemAt(at);
     s.nominal_rate_hz = e->nominal_rate_hz;
     s.sinks = e->sinks;
     const auto& monitor = *e->monitor;

@@ -127,7 +127,7 @@ public:
     const instrument_calibration::PivotResult& setBallDrillPivot(BallDrill which,
                                                                  const std::vector<Eigen::Isometry3d>& poses);
     const std::optional<instrument_calibration::PivotResult>& ballDrillPivot(BallDrill which) const;
-    // Axis (eqs. 14-18) and drill model (eqs. 21-23) through core/instrument_calibration; the result is the
+    // Axis (eqs. 14-18) and drill model (eqs. 21-23) through core/calibration/instrument_calibration; the result is the
     // case's instrument. Throws WorkflowRefused without both pivots, CalibrationRefused on bad lengths.
     const AxisDrillOutcome& calibrateAxisAndDrill(const AxisDrillSettings& settings, const ToolDefinition& tool);
     const std::optional<AxisDrillOutcome>& axisDrill() const { return axis_drill_; }

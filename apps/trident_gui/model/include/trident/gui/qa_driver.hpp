@@ -1,6 +1,6 @@
 #pragma once
 // QA mode: the simulated operator of a QA site. With the pose-level simulator listening on a remote
-// channel (core/simulation/remote.hpp) and the handpiece on a "remote" motion, the QA console of the
+// channel (core/simulator/simulation/remote.hpp) and the handpiece on a "remote" motion, the QA console of the
 // app makes the simulated hand do the procedure: pivot in the calibration pit, touch a fiducial, hover
 // over the entry, drill along the plan with a chosen deviation, step away; and blocks cameras.
 //

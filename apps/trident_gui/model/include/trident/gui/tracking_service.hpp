@@ -1,6 +1,6 @@
 #pragma once
 // The tracking side of the clinical app, free of Qt: a view of the navigation engine
-// (core/navigation_engine) over the site's session. The engine's thread pulls every frame at the
+// (core/guidance/navigation_engine) over the site's session. The engine's thread pulls every frame at the
 // tracker's full rate through the monitor, the navigator (while navigating, with the case's session log),
 // and every sink of the site (OpenIGTLink streaming, PLUS recording); the display takes snapshots by
 // timer without blocking it. A snapshot is dated when it is taken, so tool poses older than the
@@ -34,7 +34,7 @@ struct ToolState {
 struct TrackingSnapshot {
     SteadyClock::time_point taken{};
     bool running = false;
-    std::string error;                 // why the tracker is not running (open failure, disconnect)
+    std::string error;                 // why the tracker gives no live data (open failure, disconnect, a stall)
     std::uint64_t frames = 0;          // frames seen since start
     double frame_rate_hz = 0.0;        // measured over the monitor's window
     double nominal_rate_hz = 0.0;
