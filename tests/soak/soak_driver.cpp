@@ -811,6 +811,10 @@ int soak(Options o) {
     long rss_max = 0;
     for (const auto& [t, kb] : samples) rss_max = std::max(rss_max, kb);
     const double growth = warm.rss_kb > 0 ? 100.0 * static_cast<double>(end.rss_kb - warm.rss_kb) / static_cast<double>(warm.rss_kb) : 0.0;
+    // What the growth would be per frame processed between the two points (a writer keeping 8 bytes a frame: 8).
+    const double frames_between = o.rate_hz * (end.t_s - warm.t_s);
+    const double growth_per_frame =
+        frames_between > 0 ? 1024.0 * static_cast<double>(end.rss_kb - warm.rss_kb) / frames_between : 0.0;
     json readers = json::array();
     for (const auto& r : figures.readers) readers.push_back(readerJson(r));
 
@@ -861,7 +865,8 @@ int soak(Options o) {
     out["frames"] = frames;
     out["warmup_s"] = warmup_s;
     out["rss_kb"] = {{"start", start.rss_kb}, {"warmup", warm.rss_kb}, {"end", end.rss_kb}, {"max", rss_max},
-                     {"growth_percent", growth}, {"slope_kb_per_min", slopeKbPerMin(samples, warm.t_s)}};
+                     {"growth_percent", growth}, {"slope_kb_per_min", slopeKbPerMin(samples, warm.t_s)},
+                     {"growth_bytes_per_frame", growth_per_frame}};
     out["fds"] = {{"start", start.fds.at("total")}, {"warmup", warm.fds.at("total")}, {"end", end.fds.at("total")},
                   {"warmup_by_kind", fdsJson(warm.fds)}, {"end_by_kind", fdsJson(end.fds)}};
     out["clients"] = {{"reading", readers},

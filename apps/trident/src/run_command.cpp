@@ -21,6 +21,7 @@
 
 #include "commands.hpp"
 #include "trident/kernel/logging.hpp"
+#include "trident/kernel/roles.hpp"
 #include "trident/kernel/session.hpp"
 #include "trident/kernel/tracking_monitor.hpp"
 #include "trident/navigation/case_setup.hpp"
@@ -168,6 +169,10 @@ Runner addRunCommand(CLI::App& app) {
         session.announcePlugins();
         navigation_engine::NavigationEngine engine(session);
         if (workflow) {
+            // The instrument through the site's instrument_model plugin (the read above only checked the case).
+            setup->instrument = session.roles().instrumentModel()->load(
+                workflow->folder() / (std::string(navigation::toString(navigation::Step::CALIBRATE_INSTRUMENT)) + ".json"));
+            setup->options.instrument_tool = setup->instrument.tool;
             const auto log_path = navigation_engine::newSessionLogPath(workflow->folder());
             setup->options.stale_after_ms = engine.options().stale_after_ms;
             engine.setNavigation(std::make_unique<navigation::Navigator>(setup->makeNavigator(&session.events())),

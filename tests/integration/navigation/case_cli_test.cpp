@@ -209,6 +209,25 @@ TEST(CaseCli, RunNavigatesTheCaseLiveAndItsLogReplaysExactly) {
     EXPECT_EQ(stateOf(caseStatus(f.case_dir), "navigate"), "available");
 }
 
+// The case's instrument reaches navigation through the site's instrument_model plugin: a site whose plugin
+// expects another tool refuses the case, naming its field.
+TEST(CaseCli, RunLoadsTheInstrumentThroughTheSitesInstrumentModelPlugin) {
+    CaseFixture f;
+    for (const auto& [step, file] : {std::pair{"load_image", f.image}, std::pair{"plan", f.plan},
+                                     std::pair{"calibrate_instrument", f.instrument},
+                                     std::pair{"register", f.registration}}) {
+        ASSERT_EQ(run(f.record(step, file)).code, 0) << step;
+    }
+    std::ifstream in(f.site);
+    json s = json::parse(in);
+    s["instrument_model"] = {{"plugin", "instrument_file"}, {"params", {{"tool", "reference"}}}};
+    const auto site = f.dir.write("site_reference_instrument.json", s.dump(2));
+    const auto r = run("run " + site.string() + " --headless --duration 1 --case " + f.case_dir.string());
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("this site's instrument_model expects 'reference'"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("/instrument_model/params/tool"), std::string::npos) << r.out;
+}
+
 // A full disk while navigating: the case (with its session log) and a PLUS recording on a 192 KiB tmpfs in a
 // private mount namespace. Tracking and guidance go on, both failures are alarms that say where the file
 // stopped, and what was written before is complete and readable.

@@ -244,11 +244,16 @@ TEST(NavigationEngine, ItsSessionLogReplaysWithNoDifferingValue) {
     EXPECT_EQ(g->state, navigation::GuidanceState::VALID) << g->reason;
     ASSERT_TRUE(g->guidance.has_value());
     EXPECT_LT(g->guidance->entry_distance_mm, 0.5);
-    // Older than the stale limit: INVALID, with the reason and without the numbers.
-    const auto stale = shown->guidanceAt(shown->navigation->timestamp.time + 300ms);
+    // Older than the stale limit, from a loop that still runs (it published just now): INVALID, with the
+    // reason and without the numbers.
+    navigation_engine::Snapshot later = *shown;
+    later.published = shown->navigation->timestamp.time + 300ms;
+    const auto stale = later.guidanceAt(later.published);
     EXPECT_EQ(stale->state, navigation::GuidanceState::INVALID);
     EXPECT_EQ(stale->reason, "no new frame for 300 ms");
     EXPECT_FALSE(stale->guidance.has_value());
+    // The same snapshot seen 300 ms on: the loop has been silent that long, it is stalled.
+    EXPECT_EQ(shown->guidanceAt(shown->published + 300ms)->reason.rfind("tracker stalled", 0), 0u);
     // A second log in the same second does not overwrite the first.
     EXPECT_NE(navigation_engine::newSessionLogPath(dir.path()), log);
 
