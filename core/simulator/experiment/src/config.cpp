@@ -8,6 +8,7 @@ ExperimentConfig readConfig(const config::JsonReader& r) {
     r.expectObject({"trials", "seed", "read_noise_dn", "centroid_noise_scale", "camera_calibration_ideal",
                     "board_views", "instrument_calibration_ideal", "pivot_poses", "pivot_spread_deg",
                     "short_drill_mm", "long_drill_mm", "mounted_drill_mm", "voxel_mm", "implant_id",
+                    "canal_trace_error_mm",
                     "registration_ideal", "touch_error_mm", "image_fle_scale", "touch_frames", "operator_on",
                     "tremor_mm", "tremor_deg", "jitter_mm", "operator_gain", "approach_frames", "drill_frames",
                     "head_motion_mm", "head_motion_deg", "blocked_fraction", "blocked_camera", "hole_points",
@@ -34,6 +35,7 @@ ExperimentConfig readConfig(const config::JsonReader& r) {
     if (c.long_drill_mm <= c.short_drill_mm) r.fail("long_drill_mm", "must be longer than short_drill_mm");
     c.voxel_mm = r.optionalNumber("voxel_mm", c.voxel_mm, 0.1, 1.0);
     c.implant_id = r.optionalString("implant_id").value_or(c.implant_id);
+    c.canal_trace_error_mm = r.optionalNumber("canal_trace_error_mm", c.canal_trace_error_mm, 0.0, 5.0);
     c.registration = r.optionalString("registration").value_or(c.registration);
     if (c.registration != "fiducial" && c.registration != "trace")
         r.fail("registration", "expected fiducial or trace, got '" + c.registration + "'");
@@ -102,6 +104,7 @@ config::Json toJson(const ExperimentConfig& c) {
             {"mounted_drill_mm", c.mounted_drill_mm},
             {"voxel_mm", c.voxel_mm},
             {"implant_id", c.implant_id},
+            {"canal_trace_error_mm", c.canal_trace_error_mm},
             {"registration", c.registration},
             {"registration_ideal", c.registration_ideal},
             {"touch_error_mm", c.touch_error_mm},

@@ -526,12 +526,31 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
     const auto library = planning::loadImplantLibrary(resources / "implants" / "library.json");
     const auto& implant = planning::findImplant(library, c.implant_id);
     const Vector3d entry = truth.site46_crest_mm;
-    auto plan = planning::makePlan(ph.volume, implant, entry, entry + implant.spec.length_mm * truth.site46_axis);
+    const auto unchecked = planning::makePlan(ph.volume, implant, entry, entry + implant.spec.length_mm * truth.site46_axis);
+    // The canal as traced in the CBCT: the plan check and the nerve alarm see this one, never the truth.
+    std::mt19937_64 canal_rng(c.seed * 7919ULL + 17ULL);
+    const Vector3d canal_offset = randomVector(canal_rng, c.canal_trace_error_mm);
+    std::vector<Vector3d> traced_canal;
+    double canal_sq = 0.0;
+    for (const auto& p : truth.canal_path_mm) {
+        traced_canal.push_back(p + canal_offset + randomVector(canal_rng, c.canal_trace_error_mm));
+        canal_sq += (traced_canal.back() - p).squaredNorm();
+    }
     planning::Anatomy anatomy;
-    anatomy.nerve_canal_mm = truth.canal_path_mm;
+    anatomy.nerve_canal_mm = traced_canal;
     anatomy.nerve_canal_radius_mm = truth.canal_radius_mm;
     for (const auto& t : truth.teeth) anatomy.teeth.push_back({t.fdi, t.crown_mm, t.apex_mm, t.radius_mm});
-    plan = roles->planner(config::Json{{"anatomy", planning::anatomyToJson(anatomy)}}.dump())->check(ph.volume, plan);
+    const auto checked = [&](const planning::Anatomy& a) {
+        return roles->planner(config::Json{{"anatomy", planning::anatomyToJson(a)}}.dump())->check(ph.volume, unchecked);
+    };
+    const auto plan = checked(anatomy);
+    // The same check against the true canal, for the report: what the tracing error hid or invented.
+    planning::Anatomy true_anatomy = anatomy;
+    true_anatomy.nerve_canal_mm = truth.canal_path_mm;
+    std::optional<double> true_nerve_mm;
+    for (const auto& f : checked(true_anatomy).findings) {
+        if (f.name == "nerve_distance") true_nerve_mm = f.value;
+    }
     config::Json findings = config::Json::array();
     for (const auto& f : plan.findings)
         findings.push_back({{"name", f.name}, {"severity", f.severity}, {"message", f.message}, {"value", f.value}});
@@ -540,7 +559,9 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
                             {"length_mm", implant.spec.length_mm},
                             {"entry_mm", {plan.entry_mm.x(), plan.entry_mm.y(), plan.entry_mm.z()}},
                             {"apex_mm", {plan.apex_mm.x(), plan.apex_mm.y(), plan.apex_mm.z()}},
-                            {"findings", findings}};
+                            {"findings", findings},
+                            {"canal_trace_rms_mm", traced_canal.empty() ? 0.0 : std::sqrt(canal_sq / traced_canal.size())},
+                            {"nerve_distance_true_mm", true_nerve_mm ? config::Json(*true_nerve_mm) : config::Json(nullptr)}};
     result.steps["registration"] = registrationStep(c, registration_plugin);
     const navigation::PlannedAxis planned{plan.entry_mm, plan.apex_mm};
     const Vector3d plan_dir = planned.direction();
@@ -602,7 +623,7 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
         navigation::NavigatorOptions no;
         no.instrument_tool = hp_def.name;
         no.reference_tool = "reference";
-        no.nerve_canal_mm = truth.canal_path_mm;  // the canal as traced in the plan
+        no.nerve_canal_mm = traced_canal;  // the canal as traced in the plan
         no.nerve_canal_radius_mm = truth.canal_radius_mm;
         no.implant_radius_mm = implant.spec.diameter_mm / 2.0;
         navigation::Navigator nav(instrument, reference_to_image, planned, no);

@@ -44,6 +44,9 @@ struct ExperimentConfig {
     // Step 3: phantom and plan.
     double voxel_mm = 0.2;
     std::string implant_id = "GBL-3.3x8";  // the longest line that keeps the 2 mm nerve margin at the phantom's 46
+    // The mandibular canal as traced in the CBCT, which the plan check and the nerve alarm use: a common
+    // offset and a per-point scatter, each of this sigma per axis (0: the true canal).
+    double canal_trace_error_mm = 0.3;
     // Step 4: registration.
     std::string registration = "fiducial";  // "fiducial": touch the tube's beads; "trace": trace the teeth
     bool registration_ideal = false;       // use the true reference -> image transform
