@@ -57,10 +57,10 @@ TEST(Experiment, CliWritesTheReportAndReplayableLogs) {
     for (const auto& t : j["trials"]) {
         for (const char* k : {"entry_mm", "exit_mm", "angle_deg", "depth_mm"}) ASSERT_TRUE(t[k].is_number()) << k;
         // Guided drilling lands near the plan. This configuration, 10 trials (trident simulate experiment
-        // --config with these keys and "trials": 10): entry 0.150 +- 0.097 mm (worst 0.33), angle
-        // 0.58 +- 0.22 deg (worst 0.98). Each trial within mean + 4 sigma.
-        EXPECT_LT(t["entry_mm"].get<double>(), 0.54);
-        EXPECT_LT(t["angle_deg"].get<double>(), 1.45);
+        // --config with these keys and "trials": 10): entry 0.180 +- 0.107 mm (worst 0.41), angle
+        // 0.62 +- 0.37 deg (worst 1.26). Each trial within mean + 4 sigma.
+        EXPECT_LT(t["entry_mm"].get<double>(), 0.61);
+        EXPECT_LT(t["angle_deg"].get<double>(), 2.1);
         EXPECT_GT(t["blocked_frames"].get<int>(), 0);
         EXPECT_GT(t["degraded_frames"].get<int>(), 0);  // a blocked camera is reported, never hidden
     }

@@ -8,11 +8,10 @@ ExperimentConfig readConfig(const config::JsonReader& r) {
     r.expectObject({"trials", "seed", "read_noise_dn", "centroid_noise_scale", "camera_calibration_ideal",
                     "board_views", "instrument_calibration_ideal", "pivot_poses", "pivot_spread_deg",
                     "short_drill_mm", "long_drill_mm", "mounted_drill_mm", "voxel_mm", "implant_id",
-                    "canal_trace_error_mm",
-                    "registration_ideal", "touch_error_mm", "image_fle_scale", "touch_frames", "operator_on",
+                    "canal_trace_error_mm", "registration_ideal", "touch_error_mm", "image_fle_scale", "touch_frames", "operator_on",
                     "tremor_mm", "tremor_deg", "jitter_mm", "operator_gain", "approach_frames", "drill_frames",
-                    "head_motion_mm", "head_motion_deg", "blocked_fraction", "blocked_camera", "hole_points",
-                    "hole_measurement_sigma_mm", "triangular_rig", "in_bone_tremor_scale", "registration",
+                    "head_motion_mm", "head_motion_deg", "guidance_latency_ms", "blocked_fraction", "blocked_camera",
+                    "hole_points", "hole_measurement_sigma_mm", "triangular_rig", "in_bone_tremor_scale", "registration",
                     "trace_noise_mm", "trace_points_per_tooth", "trace_outlier_fraction", "landmark_touch_error_mm",
                     "measure", "postop_voxel_mm", "postop_noise_hu", "postop_streak_hu", "postop_rotation_deg",
                     "postop_shift_mm"});
@@ -58,6 +57,7 @@ ExperimentConfig readConfig(const config::JsonReader& r) {
     c.drill_frames = integer("drill_frames", c.drill_frames, 5, 10000);
     c.head_motion_mm = r.optionalNumber("head_motion_mm", c.head_motion_mm, 0, 20);
     c.head_motion_deg = r.optionalNumber("head_motion_deg", c.head_motion_deg, 0, 10);
+    c.guidance_latency_ms = r.optionalNumber("guidance_latency_ms", c.guidance_latency_ms, 0.0, 1000.0);
     c.blocked_fraction = r.optionalNumber("blocked_fraction", c.blocked_fraction, 0, 1);
     c.blocked_camera = r.optionalString("blocked_camera").value_or(c.blocked_camera);
     if (c.blocked_camera != "left" && c.blocked_camera != "middle" && c.blocked_camera != "right")
@@ -124,6 +124,7 @@ config::Json toJson(const ExperimentConfig& c) {
             {"drill_frames", c.drill_frames},
             {"head_motion_mm", c.head_motion_mm},
             {"head_motion_deg", c.head_motion_deg},
+            {"guidance_latency_ms", c.guidance_latency_ms},
             {"blocked_fraction", c.blocked_fraction},
             {"blocked_camera", c.blocked_camera},
             {"hole_points", c.hole_points},

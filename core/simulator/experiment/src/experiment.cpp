@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <cstdio>
@@ -105,6 +106,7 @@ public:
     }
 
     double time() const { return static_cast<double>(index_) / sim_.settings().rate_hz; }
+    double rateHz() const { return sim_.settings().rate_hz; }
 
     // Renders the tools at their true poses and tracks them; `hp` or `ref` null = not in the scene.
     TrackingFrame track(const Isometry3d* hp, const Isometry3d* ref, const std::string& blocked = "") {
@@ -644,6 +646,9 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
         const int max_frames = c.approach_frames + 2 * c.drill_frames;
         std::uniform_real_distribution<double> u01(0.0, 1.0);
         Isometry3d last_image_to_world = world.imageToWorld(bench.time());
+        // The operator acts on what the screen shows, which is `lag` frames older than the frame just taken.
+        const auto lag = static_cast<std::size_t>(std::lround(c.guidance_latency_ms / 1000.0 * bench.rateHz()));
+        std::deque<std::pair<navigation::NavigationFrame, TrackingFrame>> screen;
         for (int frame_no = 0; frame_no < max_frames && !done; ++frame_no) {
             if (frame_no == c.approach_frames) drilling = true;
             const double t = bench.time();
@@ -661,8 +666,14 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
             if (nf.state == navigation::GuidanceState::DEGRADED) ++out.degraded_frames;
             if (nf.state == navigation::GuidanceState::INVALID) ++out.invalid_frames;
             if (drilling) hole.push_back(world.imageToWorld(t).inverse() * tipWorld(hp, true_tip));
-            if (nf.state != navigation::GuidanceState::INVALID && nf.guidance) {
-                const auto& g = *nf.guidance;
+            screen.emplace_back(nf, frame);
+            std::optional<std::pair<navigation::NavigationFrame, TrackingFrame>> shown;
+            if (screen.size() > lag) {
+                shown = std::move(screen.front());
+                screen.pop_front();
+            }
+            if (shown && shown->first.state != navigation::GuidanceState::INVALID && shown->first.guidance) {
+                const auto& g = *shown->first.guidance;
                 if (drilling) {
                     if (g.depth_to_apex_mm <= 0.02) {
                         done = true;
@@ -671,7 +682,7 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
                     commanded = std::min(length, commanded + length / c.drill_frames);
                 }
                 // What the display shows, mapped to the hand through the tracked reference and the registration.
-                const auto* r = tool(frame, "reference");
+                const auto* r = tool(shown->second, "reference");
                 const Isometry3d shown_to_world = (*r->pose * reference_to_image.inverse()).matrix();  // image -> tracker
                 const Vector3d target = plan.entry_mm + commanded * plan_dir;
                 const double gain = c.operator_gain;
@@ -760,6 +771,9 @@ std::vector<BudgetLine> runBudget(const ExperimentConfig& c, const Progress& pro
     v = c;
     v.operator_on = false;
     lines.push_back({"operator off", v});
+    v = c;
+    v.guidance_latency_ms = 0.0;
+    lines.push_back({"guidance latency off", v});
     std::vector<BudgetLine> out;
     for (std::size_t i = 1; i < lines.size(); ++i) lines[i].second.measure = "true_path";
     for (const auto& [name, config] : lines) {

@@ -68,6 +68,9 @@ struct ExperimentConfig {
     int approach_frames = 30;
     int drill_frames = 60;
     double head_motion_mm = 1.0, head_motion_deg = 0.5;  // slow sinusoidal head movement amplitude
+    // Capture to screen: the operator acts on guidance this old (the clinical app's measured latency to the
+    // screen, docs/user-guide.md; 0: the frame's own guidance).
+    double guidance_latency_ms = 42.0;
     double blocked_fraction = 0.0;         // fraction of drilling frames with one camera blocked
     std::string blocked_camera = "right";
     // Step 6: measuring the hole.
