@@ -24,6 +24,10 @@ Runner addSimulatePhantomCommand(CLI::App& parent) {
     cmd->add_option("--voxel", opt->phantom.voxel_mm, "Isotropic voxel size, mm (0.1 .. 2)")->capture_default_str();
     cmd->add_option("--noise", opt->phantom.noise_hu, "Gaussian noise standard deviation, HU (0 .. 500)")
         ->capture_default_str();
+    cmd->add_option("--blur", opt->phantom.blur_mm, "The scanner's Gaussian point spread, sigma in mm (0 .. 2)")
+        ->capture_default_str();
+    cmd->add_option("--scatter", opt->phantom.scatter_hu, "Scatter: cupping towards the field's centre, HU (0 .. 500)")
+        ->capture_default_str();
     cmd->add_flag("--json", opt->json, "JSON summary on stdout");
     return [opt]() -> int {
         const auto t0 = std::chrono::steady_clock::now();
@@ -42,6 +46,8 @@ Runner addSimulatePhantomCommand(CLI::App& parent) {
                              {"seed", opt->phantom.seed},
                              {"voxel_mm", opt->phantom.voxel_mm},
                              {"noise_hu", opt->phantom.noise_hu},
+                             {"blur_mm", opt->phantom.blur_mm},
+                             {"scatter_hu", opt->phantom.scatter_hu},
                              {"dims", {v.dims.x(), v.dims.y(), v.dims.z()}},
                              {"origin_mm", {v.origin.x(), v.origin.y(), v.origin.z()}},
                              {"slices", v.dims.z()},

@@ -57,8 +57,8 @@ TEST(Experiment, CliWritesTheReportAndReplayableLogs) {
     for (const auto& t : j["trials"]) {
         for (const char* k : {"entry_mm", "exit_mm", "angle_deg", "depth_mm"}) ASSERT_TRUE(t[k].is_number()) << k;
         // Guided drilling lands near the plan. This configuration, 10 trials (trident simulate experiment
-        // --config with these keys and "trials": 10): entry 0.180 +- 0.107 mm (worst 0.41), angle
-        // 0.62 +- 0.37 deg (worst 1.26). Each trial within mean + 4 sigma.
+        // --config with these keys and "trials": 10): entry 0.180 +- 0.108 mm (worst 0.41), angle
+        // 0.61 +- 0.37 deg (worst 1.23). Each trial within mean + 4 sigma.
         EXPECT_LT(t["entry_mm"].get<double>(), 0.61);
         EXPECT_LT(t["angle_deg"].get<double>(), 2.1);
         EXPECT_GT(t["blocked_frames"].get<int>(), 0);

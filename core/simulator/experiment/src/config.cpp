@@ -7,8 +7,9 @@ namespace trident::experiment {
 ExperimentConfig readConfig(const config::JsonReader& r) {
     r.expectObject({"trials", "seed", "read_noise_dn", "centroid_noise_scale", "camera_calibration_ideal",
                     "board_views", "instrument_calibration_ideal", "pivot_poses", "pivot_spread_deg",
-                    "short_drill_mm", "long_drill_mm", "mounted_drill_mm", "voxel_mm", "implant_id",
-                    "canal_trace_error_mm", "registration_ideal", "touch_error_mm", "image_fle_scale", "touch_frames", "operator_on",
+                    "short_drill_mm", "long_drill_mm", "mounted_drill_mm", "drill_length_tolerance_mm", "pivot_slip_mm",
+                    "voxel_mm", "implant_id", "canal_trace_error_mm", "registration_ideal", "touch_error_mm",
+                    "image_fle_scale", "cbct_blur_mm", "cbct_scatter_hu", "touch_frames", "operator_on",
                     "tremor_mm", "tremor_deg", "jitter_mm", "operator_gain", "approach_frames", "drill_frames",
                     "head_motion_mm", "head_motion_deg", "guidance_latency_ms", "blocked_fraction", "blocked_camera",
                     "hole_points", "hole_measurement_sigma_mm", "triangular_rig", "in_bone_tremor_scale", "registration",
@@ -31,6 +32,8 @@ ExperimentConfig readConfig(const config::JsonReader& r) {
     c.short_drill_mm = r.optionalNumber("short_drill_mm", c.short_drill_mm, 1, 100);
     c.long_drill_mm = r.optionalNumber("long_drill_mm", c.long_drill_mm, 1, 100);
     c.mounted_drill_mm = r.optionalNumber("mounted_drill_mm", c.mounted_drill_mm, 1, 100);
+    c.drill_length_tolerance_mm = r.optionalNumber("drill_length_tolerance_mm", c.drill_length_tolerance_mm, 0.0, 2.0);
+    c.pivot_slip_mm = r.optionalNumber("pivot_slip_mm", c.pivot_slip_mm, 0.0, 2.0);
     if (c.long_drill_mm <= c.short_drill_mm) r.fail("long_drill_mm", "must be longer than short_drill_mm");
     c.voxel_mm = r.optionalNumber("voxel_mm", c.voxel_mm, 0.1, 1.0);
     c.implant_id = r.optionalString("implant_id").value_or(c.implant_id);
@@ -41,6 +44,8 @@ ExperimentConfig readConfig(const config::JsonReader& r) {
     c.registration_ideal = r.optionalBool("registration_ideal", c.registration_ideal);
     c.touch_error_mm = r.optionalNumber("touch_error_mm", c.touch_error_mm, 0, 5);
     c.image_fle_scale = r.optionalNumber("image_fle_scale", c.image_fle_scale, 0, 20);
+    c.cbct_blur_mm = r.optionalNumber("cbct_blur_mm", c.cbct_blur_mm, 0.0, 2.0);
+    c.cbct_scatter_hu = r.optionalNumber("cbct_scatter_hu", c.cbct_scatter_hu, 0.0, 500.0);
     c.touch_frames = integer("touch_frames", c.touch_frames, 1, 100);
     c.trace_noise_mm = r.optionalNumber("trace_noise_mm", c.trace_noise_mm, 0, 2);
     // At least 100 points over the 4 teeth after trimming (the trace method's minimum).
@@ -102,6 +107,8 @@ config::Json toJson(const ExperimentConfig& c) {
             {"short_drill_mm", c.short_drill_mm},
             {"long_drill_mm", c.long_drill_mm},
             {"mounted_drill_mm", c.mounted_drill_mm},
+            {"drill_length_tolerance_mm", c.drill_length_tolerance_mm},
+            {"pivot_slip_mm", c.pivot_slip_mm},
             {"voxel_mm", c.voxel_mm},
             {"implant_id", c.implant_id},
             {"canal_trace_error_mm", c.canal_trace_error_mm},
@@ -109,6 +116,8 @@ config::Json toJson(const ExperimentConfig& c) {
             {"registration_ideal", c.registration_ideal},
             {"touch_error_mm", c.touch_error_mm},
             {"image_fle_scale", c.image_fle_scale},
+            {"cbct_blur_mm", c.cbct_blur_mm},
+            {"cbct_scatter_hu", c.cbct_scatter_hu},
             {"touch_frames", c.touch_frames},
             {"trace_noise_mm", c.trace_noise_mm},
             {"trace_points_per_tooth", c.trace_points_per_tooth},

@@ -108,6 +108,9 @@ public:
     double time() const { return static_cast<double>(index_) / sim_.settings().rate_hz; }
     double rateHz() const { return sim_.settings().rate_hz; }
 
+    // The mounted drill's true tip, tool frame (the drill as made; trueMountedTip).
+    Vector3d handpiece_tip = *image_simulation::defaultHandpiece().tip;
+
     // Renders the tools at their true poses and tracks them; `hp` or `ref` null = not in the scene.
     TrackingFrame track(const Isometry3d* hp, const Isometry3d* ref, const std::string& blocked = "") {
         std::vector<image_simulation::PlacedTool> placed;
@@ -184,9 +187,29 @@ camera::CameraRig calibrateCameras(const ExperimentConfig& c, const camera::Came
     return cal.rig;
 }
 
+// The drills as made: each one's true length is its nominal length plus a manufacturing error of
+// drill_length_tolerance_mm (sigma). The calibration and the navigator know only the nominal lengths.
+struct DrillsAsMade {
+    double short_mm = 0.0, long_mm = 0.0, mounted_mm = 0.0;
+
+    static DrillsAsMade of(const ExperimentConfig& c) {
+        std::mt19937_64 rng(c.seed * 104729ULL + 3ULL);
+        std::normal_distribution<double> error(0.0, 1.0);
+        const double t = c.drill_length_tolerance_mm;
+        return {c.short_drill_mm + t * error(rng), c.long_drill_mm + t * error(rng), c.mounted_drill_mm + t * error(rng)};
+    }
+};
+
+// The handpiece's tool definition with the mounted drill as made: its true tip, tool frame.
+Vector3d trueMountedTip(const ExperimentConfig& c, const DrillsAsMade& drills) {
+    const auto hp = image_simulation::defaultHandpiece();
+    return *hp.tip + (drills.mounted_mm - c.mounted_drill_mm) * hp.axis->normalized();
+}
+
 // Step 2: endpoint and axis of the handpiece from rendered pivoting (eqs. 9-18), or the truth when ideal.
-InstrumentModel calibrateInstrument(const ExperimentConfig& c, Bench& bench, config::Json& steps,
-                                    const Progress& progress) {
+// Each pivot pose lets the ball slip in the divot by pivot_slip_mm (sigma, per axis).
+InstrumentModel calibrateInstrument(const ExperimentConfig& c, const DrillsAsMade& made, Bench& bench,
+                                    config::Json& steps, const Progress& progress) {
     const auto hp = image_simulation::defaultHandpiece();
     const Vector3d axis = hp.axis->normalized();
     const Vector3d base = *hp.tip - c.mounted_drill_mm * axis;  // the chuck; drill tips lie along the axis
@@ -194,17 +217,18 @@ InstrumentModel calibrateInstrument(const ExperimentConfig& c, Bench& bench, con
     InstrumentModel truth;
     truth.name = "handpiece-simulated";
     truth.tool = hp.name;
-    truth.tip_mm = tipFor(c.mounted_drill_mm);
+    truth.tip_mm = tipFor(made.mounted_mm);
     truth.axis = axis;
     truth.drill_model_to_tool = RigidTransform(frames::kDrillModel, hp.name);
-    truth.drill_lengths_mm = {c.short_drill_mm, c.long_drill_mm};
+    truth.drill_lengths_mm = {made.short_mm, made.long_mm};
     if (c.instrument_calibration_ideal) {
         steps["instrument_calibration"] = {{"ideal", true}};
         return truth;
     }
     std::vector<ic::PivotResult> results;
     config::Json drills = config::Json::array();
-    for (const double length : {c.short_drill_mm, c.long_drill_mm}) {
+    std::mt19937_64 slip_rng(c.seed * 15485863ULL + 5ULL);
+    for (const auto& [nominal, length] : {std::pair{c.short_drill_mm, made.short_mm}, std::pair{c.long_drill_mm, made.long_mm}}) {
         ic::PivotSimulation ps;
         ps.tip_mm = tipFor(length);
         ps.pivot_mm = Vector3d(10, 15, 860);
@@ -213,11 +237,12 @@ InstrumentModel calibrateInstrument(const ExperimentConfig& c, Bench& bench, con
         ps.poses = static_cast<std::size_t>(c.pivot_poses);
         ps.noise_position_mm = 0;
         ps.noise_rotation_deg = 0;
-        ps.seed = c.seed + static_cast<std::uint64_t>(length * 10);
-        const auto truth_poses = ic::simulatePivot(ps).truth;
+        ps.seed = c.seed + static_cast<std::uint64_t>(nominal * 10);
+        auto truth_poses = ic::simulatePivot(ps).truth;
+        for (auto& pose : truth_poses) pose = Eigen::Translation3d(randomVector(slip_rng, c.pivot_slip_mm)) * pose;
         std::vector<Isometry3d> measured;
         for (std::size_t i = 0; i < truth_poses.size(); ++i) {
-            if (progress) progress("pivoting the " + std::to_string(static_cast<int>(length)) + " mm ball drill",
+            if (progress) progress("pivoting the " + std::to_string(static_cast<int>(nominal)) + " mm ball drill",
                                    static_cast<int>(i), static_cast<int>(truth_poses.size()));
             const auto f = bench.track(&truth_poses[i], nullptr);
             if (const auto* t = tool(f, hp.name)) measured.push_back(t->pose->matrix());
@@ -225,7 +250,8 @@ InstrumentModel calibrateInstrument(const ExperimentConfig& c, Bench& bench, con
         ic::PivotOptions o;
         o.method = ic::PivotMethod::ROBUST;
         const auto r = ic::calibratePivot(measured, o);
-        drills.push_back({{"length_mm", length},
+        drills.push_back({{"length_mm", nominal},
+                          {"length_as_made_mm", length},
                           {"poses_tracked", measured.size()},
                           {"rms_mm", r.rms_mm},
                           {"rejected", r.samples_rejected},
@@ -237,6 +263,7 @@ InstrumentModel calibrateInstrument(const ExperimentConfig& c, Bench& bench, con
     steps["instrument_calibration"] = {
         {"ideal", false},
         {"drills", drills},
+        {"mounted_length_as_made_mm", made.mounted_mm},
         {"tip_error_mm", (model.tip_mm - truth.tip_mm).norm()},
         {"axis_error_deg", std::acos(std::clamp(model.axis.normalized().dot(axis), -1.0, 1.0)) / kDeg},
         {"length_mismatch_mm", axis_cal.length_mismatch_mm}};
@@ -260,7 +287,7 @@ std::vector<Vector3d> touchPoint(const ExperimentConfig& c, Bench& bench, const 
         const Vector3d at = world.imageToWorld(t) * at_image + touch_error;
         const Isometry3d hp = handpieceFacing(hp_def.axis->normalized(),
                                               (Vector3d(0, 0.3, 1) + 0.2 * Vector3d(u(rng), u(rng), 0)).normalized(),
-                                              *hp_def.tip, at);
+                                              bench.handpiece_tip, at);
         const auto frame = bench.track(&hp, &ref);
         const auto* h = tool(frame, hp_def.name);
         const auto* r = tool(frame, "reference");
@@ -349,7 +376,7 @@ TrialRegistration registerByTrace(const ExperimentConfig& c, Bench& bench, const
     for (const auto& p : trace.points_reference) {
         const Isometry3d hp = handpieceFacing(hp_def.axis->normalized(),
                                               (Vector3d(0, 0.3, 1) + 0.2 * Vector3d(u(rng), u(rng), 0)).normalized(),
-                                              *hp_def.tip, ref * p);
+                                              bench.handpiece_tip, ref * p);
         const Vector3d read = ref.inverse() * hp * instrument.tip_mm;
         in.trace.push_back({frames::kReference, read + randomVector(rng, tracker_noise)});
     }
@@ -496,9 +523,11 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
     const camera::CameraRig true_rig = camera::makeSimulatedRig(c.rig);
     const camera::CameraRig rig = calibrateCameras(c, true_rig, result.steps, progress);
     Bench bench(c, true_rig, rig);
-    const InstrumentModel instrument = calibrateInstrument(c, bench, result.steps, progress);
+    const DrillsAsMade drills_made = DrillsAsMade::of(c);
+    const InstrumentModel instrument = calibrateInstrument(c, drills_made, bench, result.steps, progress);
     const auto hp_def = image_simulation::defaultHandpiece();
-    const Vector3d true_tip = *hp_def.tip;  // the mounted drill's true tip, tool frame
+    bench.handpiece_tip = trueMountedTip(c, drills_made);
+    const Vector3d true_tip = bench.handpiece_tip;
     const Vector3d true_axis = hp_def.axis->normalized();
 
     // Step 3: the CBCT phantom, its fiducials found in the volume, the plan at site 46.
@@ -507,6 +536,8 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
     po.seed = c.seed;
     po.voxel_mm = c.voxel_mm;
     po.noise_hu *= c.image_fle_scale;
+    po.blur_mm = c.cbct_blur_mm;
+    po.scatter_hu = c.cbct_scatter_hu;
     const auto ph = phantom::generateJawPhantom(po);
     const auto& truth = ph.truth;
     const auto resources = kernel::resourceDir();

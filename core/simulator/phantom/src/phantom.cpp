@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "geometry.hpp"
+#include "scanner_blur.hpp"
 #include "trident/phantom/phantom.hpp"
 #include "trident/sdk/errors.hpp"
 #include "uid.hpp"
@@ -142,7 +143,8 @@ private:
 std::string uidKey(const PhantomOptions& o, const char* role) {
     std::ostringstream s;
     s.precision(17);
-    s << "trident-phantom/" << role << "/" << o.seed << "/" << o.voxel_mm << "/" << o.noise_hu;
+    s << "trident-phantom/" << role << "/" << o.seed << "/" << o.voxel_mm << "/" << o.noise_hu << "/" << o.blur_mm << "/"
+      << o.scatter_hu;
     return s.str();
 }
 
@@ -152,6 +154,12 @@ void validate(const PhantomOptions& o) {
     }
     if (!(o.noise_hu >= 0.0 && o.noise_hu <= 500.0)) {
         throw ConfigError("phantom options: noise_hu", "expected 0 .. 500 HU, got " + std::to_string(o.noise_hu));
+    }
+    if (!(o.blur_mm >= 0.0 && o.blur_mm <= 2.0)) {
+        throw ConfigError("phantom options: blur_mm", "expected 0 .. 2 mm, got " + std::to_string(o.blur_mm));
+    }
+    if (!(o.scatter_hu >= 0.0 && o.scatter_hu <= 500.0)) {
+        throw ConfigError("phantom options: scatter_hu", "expected 0 .. 500 HU, got " + std::to_string(o.scatter_hu));
     }
 }
 
@@ -285,6 +293,21 @@ Phantom generateJawPhantom(const PhantomOptions& options) {
         });
     }
 
+    // The scanner: its point spread, then scatter (cupping: lower HU towards the axis of the field, quadratic
+    // in the distance from it, zero at the field's edge), then seeded Gaussian noise over the whole volume.
+    if (options.blur_mm > 0.0) detail::gaussianBlur(vox, {g.dims.x(), g.dims.y(), g.dims.z()}, g.v, options.blur_mm);
+    if (options.scatter_hu > 0.0) {
+        const Eigen::Vector2d centre(0.5 * (kFovMin[0] + kFovMax[0]), 0.5 * (kFovMin[1] + kFovMax[1]));
+        const double radius = 0.5 * std::hypot(kFovMax[0] - kFovMin[0], kFovMax[1] - kFovMin[1]);
+        for (int k = 0; k < g.dims.z(); ++k)
+            for (int j = 0; j < g.dims.y(); ++j)
+                for (int i = 0; i < g.dims.x(); ++i) {
+                    const Eigen::Vector3d p = g.pos(i, j, k);
+                    const double r = (p.head<2>() - centre).norm() / radius;
+                    auto& x = vox[g.index(i, j, k)];
+                    if (x > hu(kAirHu)) x = hu(x - options.scatter_hu * (1.0 - r * r));
+                }
+    }
     // Seeded Gaussian noise over the whole volume.
     if (options.noise_hu > 0.0) {
         Noise noise(options.seed);

@@ -40,7 +40,9 @@ struct ExperimentConfig {
     bool instrument_calibration_ideal = false;
     int pivot_poses = 60;                  // per ball drill
     double pivot_spread_deg = 30.0;
-    double short_drill_mm = 20.0, long_drill_mm = 32.0, mounted_drill_mm = 26.0;
+    double short_drill_mm = 20.0, long_drill_mm = 32.0, mounted_drill_mm = 26.0;  // nominal lengths
+    double drill_length_tolerance_mm = 0.05;  // sigma of each drill's true length about its nominal one
+    double pivot_slip_mm = 0.05;              // sigma (per axis) of the ball's slip in the divot, per pivot pose
     // Step 3: phantom and plan.
     double voxel_mm = 0.2;
     std::string implant_id = "GBL-3.3x8";  // the longest line that keeps the 2 mm nerve margin at the phantom's 46
@@ -52,6 +54,8 @@ struct ExperimentConfig {
     bool registration_ideal = false;       // use the true reference -> image transform
     double touch_error_mm = 0.1;           // sigma of where the tip really touches each fiducial (per axis)
     double image_fle_scale = 1.0;          // multiplies the CBCT noise (fiducial localisation in the image)
+    double cbct_blur_mm = 0.25;            // the CBCT's Gaussian point spread (sigma)
+    double cbct_scatter_hu = 40.0;         // the CBCT's scatter: cupping towards the centre of the field
     int touch_frames = 4;                  // frames tracked per touch (fiducial or landmark)
     // Trace registration: teeth 47, 45, 44, 43 traced, cusp tips of 47, 43, 33 touched for the coarse start.
     double trace_noise_mm = 0.1;           // sigma (per axis) of where the tip really is on the enamel while tracing

@@ -35,6 +35,12 @@ struct PhantomOptions {
     std::uint64_t seed = 1;   // noise and UIDs; the geometry does not depend on it
     double voxel_mm = 0.2;    // isotropic; 0.5 gives a small fast volume for tests (range 0.1 .. 2)
     double noise_hu = 20.0;   // standard deviation of the additive Gaussian noise (range 0 .. 500)
+    // The scanner: a Gaussian point spread of this sigma (0 .. 2 mm; every edge then has partial volume)
+    // and scatter, a smooth cupping that lowers the HU towards the centre of the field by up to scatter_hu.
+    // 0 and 0: an ideal scanner (crisp material values, which the geometry tests rely on); the experiment
+    // uses 0.25 mm and 40 HU (cbct_blur_mm, cbct_scatter_hu).
+    double blur_mm = 0.0;
+    double scatter_hu = 0.0;
 };
 
 struct Tooth {
