@@ -1,7 +1,8 @@
 # trident-gui: the clinical application (Qt 5 Widgets + VTK 9, from Debian).
 #
 # trident_gui_model: case state, tracking thread, QA driver; no Qt, unit-testable without X.
-# trident_gui_widgets: the views and panels (only views_vtk.cpp includes VTK headers), the alarm sound.
+# trident_gui_widgets: the views and panels (only views_vtk.cpp includes VTK headers), the alarm sound, one
+#                      widget per workflow step (src/steps/), the QA console and the main window.
 # trident-gui: main.cpp.
 
 add_library(trident_gui_model STATIC
@@ -35,6 +36,16 @@ add_library(trident_gui_widgets STATIC
     src/alarm_sound.cpp
     src/views_vtk.cpp
     src/panels.cpp
+    src/display_meter.cpp
+    src/steps/step_widgets.cpp
+    src/steps/step.cpp
+    src/steps/load_image_step.cpp
+    src/steps/plan_step.cpp
+    src/steps/calibrate_instrument_step.cpp
+    src/steps/register_step.cpp
+    src/steps/navigate_step.cpp
+    src/steps/verify_step.cpp
+    src/qa_console.cpp
     src/main_window.cpp
     src/app.cpp)
 target_include_directories(trident_gui_widgets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

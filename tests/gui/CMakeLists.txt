@@ -22,8 +22,9 @@ if(NOT TRIDENT_XVFB)
 endif()
 find_package(Qt5 COMPONENTS Test REQUIRED)
 trident_add_test(gui_app_test LABEL gui SOURCES app_test.cpp LIBS trident_gui_widgets trident_virtual_display Qt5::Test)
-add_dependencies(gui_app_test simulated_tracker trident_gui)
+add_dependencies(gui_app_test simulated_tracker trident_gui stalling_fixture)
 target_compile_definitions(gui_app_test PRIVATE TRIDENT_GUI_BIN="$<TARGET_FILE:trident_gui>"
+    TRIDENT_ENGINE_FIXTURE_DIR="${CMAKE_BINARY_DIR}/tests/engine-fixture-plugins"
     TRIDENT_GUI_SHOTS="${CMAKE_CURRENT_BINARY_DIR}/screenshots")
 # Every test process starts its own Xvfb (software OpenGL); LSan is told about leaks in the X, GL, font and
 # Qt libraries only (lsan.supp). The environment is set on the discovered tests by gui_test_env.cmake.

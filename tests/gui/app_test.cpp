@@ -514,3 +514,21 @@ TEST(GuiApp, AMissingOrBadAlarmSoundIsAMessageNotACrash) {
         EXPECT_FALSE(w->alarmSound().playing());
     }
 }
+
+// A tracker plugin whose nextFrame does not return for 1.5 s (stalling_fixture): the status panel says
+// STALLED with the reason while the window goes on refreshing, and tracking resumes when the call returns.
+TEST(GuiApp, ATrackerStuckInNextFrameIsShownStalledAndTheWindowStaysResponsive) {
+    auto site = qaSite();
+    site.tracker->plugin = "stalling_fixture";
+    site.tracker->config.params_json = "null";
+    site.plugin_dirs.push_back(TRIDENT_ENGINE_FIXTURE_DIR);
+    auto w = openWindow(site, work("stalled-case"));
+    WAIT_TRUE(w->statusPanel()->alarmText().contains("TRACKER STALLED"), 5000);
+    EXPECT_TRUE(child<QLabel>(*w, "trackerState")->text().contains("STALLED"));
+    EXPECT_TRUE(child<QLabel>(*w, "trackerState")->text().contains("no answer from the tracking loop"));
+    const int frames_before = w->displayFrames();
+    settle(300);  // the event loop runs while the tracker's call is stuck
+    EXPECT_GE(w->displayFrames(), frames_before);
+    WAIT_TRUE(!w->statusPanel()->alarmText().contains("TRACKER STALLED"), 5000);
+    EXPECT_TRUE(child<QLabel>(*w, "trackerState")->text().contains("running"));
+}

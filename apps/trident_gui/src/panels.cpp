@@ -308,6 +308,9 @@ void StatusPanel::update(const TrackingSnapshot& s, double display_fps, double s
     if (!s.running) {
         tracker_->setText("<b>Tracker: NOT RUNNING</b><br>" + QString::fromStdString(s.error).toHtmlEscaped());
         restyle(tracker_, "color: #ff6060;");
+    } else if (!s.error.empty()) {  // running, but the tracking loop is stuck in a plugin call
+        tracker_->setText("<b>Tracker: STALLED</b><br>" + QString::fromStdString(s.error).toHtmlEscaped());
+        restyle(tracker_, "color: #ff6060;");
     } else {
         tracker_->setText(QString("Tracker: running, %1 frames").arg(s.frames));
         restyle(tracker_, "");
@@ -346,6 +349,7 @@ void StatusPanel::update(const TrackingSnapshot& s, double display_fps, double s
                         .arg(display_fps, 0, 'f', 1));
     QStringList alarms;
     if (!s.running) alarms << "TRACKER NOT RUNNING";
+    if (s.running && !s.error.empty()) alarms << "TRACKER STALLED";
     if (s.navigation) {
         for (const auto& a : s.navigation->alarms) alarms << QString::fromStdString(a.message);
         if (s.navigation->state == navigation::GuidanceState::INVALID)
