@@ -787,24 +787,18 @@ std::vector<BudgetLine> runBudget(const ExperimentConfig& c, const Progress& pro
                                   const std::filesystem::path& log_dir, const kernel::PatientRoles* roles) {
     std::vector<std::pair<std::string, ExperimentConfig>> lines;
     lines.push_back({"all sources", c});
-    auto v = c;
-    v.camera_calibration_ideal = true;
-    lines.push_back({"camera calibration ideal", v});
-    v = c;
-    v.instrument_calibration_ideal = true;
-    lines.push_back({"instrument calibration ideal", v});
-    v = c;
-    v.registration_ideal = true;
-    lines.push_back({"registration ideal", v});
-    v = c;
-    v.centroid_noise_scale = 0.0;
-    lines.push_back({"tracking noise off", v});
-    v = c;
-    v.operator_on = false;
-    lines.push_back({"operator off", v});
-    v = c;
-    v.guidance_latency_ms = 0.0;
-    lines.push_back({"guidance latency off", v});
+    // One line per source: the configuration with that source switched off.
+    const auto without = [&](const char* name, const auto& switch_off) {
+        auto v = c;
+        switch_off(v);
+        lines.push_back({name, v});
+    };
+    without("camera calibration ideal", [](ExperimentConfig& v) { v.camera_calibration_ideal = true; });
+    without("instrument calibration ideal", [](ExperimentConfig& v) { v.instrument_calibration_ideal = true; });
+    without("registration ideal", [](ExperimentConfig& v) { v.registration_ideal = true; });
+    without("tracking noise off", [](ExperimentConfig& v) { v.centroid_noise_scale = 0.0; });
+    without("operator off", [](ExperimentConfig& v) { v.operator_on = false; });
+    without("guidance latency off", [](ExperimentConfig& v) { v.guidance_latency_ms = 0.0; });
     std::vector<BudgetLine> out;
     for (std::size_t i = 1; i < lines.size(); ++i) lines[i].second.measure = "true_path";
     for (const auto& [name, config] : lines) {
