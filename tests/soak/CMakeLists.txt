@@ -19,11 +19,16 @@ set_target_properties(soak_driver PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BI
 trident_own_target(soak_driver)
 add_dependencies(soak_driver trident simulated_tracker openigtlink_server plus_recorder)
 
-# Alone (RUN_SERIAL): other tests on the same cores would cost it its 300 Hz.
+# Alone (RUN_SERIAL): other tests on the same cores would cost it its 300 Hz. Under the sanitizers trident still
+# runs at 300 Hz (measured under ASan + UBSan: 300.2 Hz over 30 s, 300.0 Hz over 60 s), for 30 s, and VmRSS
+# growth is reported, not checked: ASan's quarantine grows it by 36-43 % after warm-up (flat, +0.1 %, with
+# quarantine_size_mb=0); LeakSanitizer checks leaks when trident exits instead (a leak fails the exit code).
 if(TRIDENT_SANITIZERS)
     set(soak_seconds 30)
+    set(soak_rss --max-rss-growth off)
 else()
     set(soak_seconds 60)
+    set(soak_rss)
 endif()
-add_test(NAME e2e.soak COMMAND soak_driver --duration ${soak_seconds})
+add_test(NAME e2e.soak COMMAND soak_driver --duration ${soak_seconds} ${soak_rss})
 set_tests_properties(e2e.soak PROPERTIES LABELS e2e RUN_SERIAL TRUE TIMEOUT 240)

@@ -1,6 +1,7 @@
 // Soak test of `trident run` with its two IGT sinks (docs/igt.md, "Soak").
 //
-//   soak_driver [--duration S] [--warmup S] [--rate HZ] [--trident BIN] [--work DIR] [--keep]
+//   soak_driver [--duration S] [--warmup S] [--rate HZ] [--trident BIN] [--site-template SITE] [--work DIR]
+//               [--keep] [--max-rss-growth PCT|off]
 //
 // The site is resources/sites/simulator_igt.json with the rate set to HZ (300), the openigtlink_server on an
 // ephemeral port (0) and the plus_recorder writing DIR/soak.mha; `trident run SITE --headless --json
@@ -30,7 +31,9 @@
 // Targets, in the order they are checked; each one missed is named on stderr:
 //   1. trident exits with 0 after logging "session ended after T s, N frames" (stderr);
 //   2. rate: N / T is at least 98 % of HZ;
-//   3. memory: VmRSS at the end is at most 5 % above VmRSS at the end of warm-up;
+//   3. memory: VmRSS at the end is at most 5 % (PCT) above VmRSS at the end of warm-up; with "off" the growth is
+//      reported only (sanitizer builds: ASan's quarantine grows VmRSS by tens of kB a frame, LeakSanitizer
+//      checks leaks at trident's exit, target 1);
 //   4. descriptors: /proc/PID/fd holds no more entries at the end than at the end of warm-up;
 //   5. reading clients: each session received frames, none dropped, no TRANSFORM missing, no frame out of
 //      order, no error (a closed connection or a malformed message);
@@ -94,7 +97,7 @@ struct Options {
     fs::path site_template = fs::path(TRIDENT_SOURCE_DIR) / "resources/sites/simulator_igt.json";
     fs::path work;
     bool keep = false;
-    double max_rss_growth_percent = 5.0;
+    std::optional<double> max_rss_growth_percent = 5.0;  // nullopt: reported, not checked (--max-rss-growth off)
     double min_rate_fraction = 0.98;
 };
 
@@ -105,7 +108,9 @@ double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>
 
 // Sleeps until `until` or until `stop` is set, in steps of at most 50 ms; false when stopped.
 bool sleepUntil(Clock::time_point until, const std::atomic<bool>& stop) {
-    while (!stop && Clock::now() < until) std::this_thread::sleep_for(std::min<Clock::duration>(50ms, until - Clock::now()));
+    while (!stop && Clock::now() < until) {
+        std::this_thread::sleep_for(std::min<Clock::duration>(50ms, until - Clock::now()));
+    }
     return !stop;
 }
 
@@ -132,7 +137,8 @@ fs::path writeSite(const Options& o, const fs::path& recording) {
         }
     }
     if (!server || !recorder) {
-        throw std::runtime_error(o.site_template.string() + ": expected an openigtlink_server and a plus_recorder sink");
+        throw std::runtime_error(o.site_template.string() +
+                                 ": expected an openigtlink_server and a plus_recorder sink");
     }
     for (auto& tool : site.at("tools")) {
         const fs::path p = tool.get<std::string>();
@@ -155,7 +161,8 @@ public:
         posix_spawn_file_actions_t actions;
         posix_spawn_file_actions_init(&actions);
         posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
-        posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, stderr_file_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, stderr_file_.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                         0644);
         std::vector<std::string> args{o.trident, "run", site.string(), "--headless", "--json", "--duration",
                                       std::to_string(o.duration_s)};
         std::vector<char*> argv;
@@ -197,7 +204,9 @@ public:
         const auto deadline = Clock::now() + timeout;
         int status = 0;
         pid_t r = 0;
-        while ((r = ::waitpid(pid_, &status, WNOHANG)) == 0 && Clock::now() < deadline) std::this_thread::sleep_for(50ms);
+        while ((r = ::waitpid(pid_, &status, WNOHANG)) == 0 && Clock::now() < deadline) {
+            std::this_thread::sleep_for(50ms);
+        }
         if (r == 0) {
             std::cerr << "soak: trident did not exit " << timeout.count() << " s after its duration; killed\n";
             ::kill(pid_, SIGKILL);
@@ -269,7 +278,9 @@ private:
         if (status_.t_s > 2.0 && (status_.min_rate_hz == 0.0 || rate < status_.min_rate_hz)) status_.min_rate_hz = rate;
         if (!j.contains("sinks")) return;
         const auto& sinks = j.at("sinks");
-        if (sinks.contains("openigtlink_server")) status_.server_line = sinks.at("openigtlink_server").get<std::string>();
+        if (sinks.contains("openigtlink_server")) {
+            status_.server_line = sinks.at("openigtlink_server").get<std::string>();
+        }
         if (sinks.contains("plus_recorder")) status_.recorder_line = sinks.at("plus_recorder").get<std::string>();
         // "OpenIGTLink 127.0.0.1:PORT: ..."
         const std::string& s = status_.server_line;
@@ -295,13 +306,15 @@ private:
 // ---------------------------------------------------------------------------------------------------------
 // /proc
 
-long rssKb(pid_t pid) {
+// A "Key:   123 kB" field of /proc/PID/status (VmRSS, RssAnon), or -1.
+long statusKb(pid_t pid, const std::string& key = "VmRSS") {
     std::ifstream in("/proc/" + std::to_string(pid) + "/status");
     for (std::string line; std::getline(in, line);) {
-        if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+        if (line.rfind(key + ":", 0) == 0) return std::atol(line.c_str() + key.size() + 1);
     }
     return -1;
 }
+long rssKb(pid_t pid) { return statusKb(pid); }
 
 // Entries of /proc/PID/fd by kind (socket, pipe, anon_inode, file) and in all ("total"); total -1 when unreadable.
 std::map<std::string, long> fdCounts(pid_t pid) {
@@ -376,7 +389,9 @@ double slopeKbPerMin(const std::vector<std::pair<double, long>>& samples, double
 int rawConnect(std::uint16_t port, int receive_buffer_bytes = 0) {
     const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
     if (fd < 0) return -1;
-    if (receive_buffer_bytes > 0) ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &receive_buffer_bytes, sizeof receive_buffer_bytes);
+    if (receive_buffer_bytes > 0) {
+        ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &receive_buffer_bytes, sizeof receive_buffer_bytes);
+    }
     sockaddr_in addr{};
     addr.sin_family = AF_INET;
     addr.sin_port = htons(port);
@@ -636,16 +651,23 @@ private:
 struct Point {
     double t_s = 0.0;  // since trident started
     long rss_kb = -1;
+    long anon_kb = -1;  // RssAnon: the heap and other anonymous memory, without the libraries' pages
     std::map<std::string, long> fds;
 };
+
+Point pointNow(const Trident& trident) {
+    const pid_t pid = trident.pid();
+    return {secondsSince(trident.started()), rssKb(pid), statusKb(pid, "RssAnon"), fdCounts(pid)};
+}
 
 // Once the process holds no more descriptors than `baseline` (its count before any client), or after
 // kSettleS: VmRSS and the descriptors.
 Point settledPoint(const Trident& trident, long baseline) {
-    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kSettleS));
+    const auto deadline =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kSettleS));
     while (Clock::now() < deadline && fdCounts(trident.pid()).at("total") > baseline) std::this_thread::sleep_for(50ms);
     std::this_thread::sleep_for(200ms);
-    return {secondsSince(trident.started()), rssKb(trident.pid()), fdCounts(trident.pid())};
+    return pointNow(trident);
 }
 
 struct Recording {
@@ -706,14 +728,20 @@ std::optional<Options> parseOptions(int argc, char** argv) {
         else if (a == "--site-template") o.site_template = value();
         else if (a == "--work") o.work = value();
         else if (a == "--keep") o.keep = true;
+        else if (a == "--max-rss-growth") {
+            const std::string v = value();
+            o.max_rss_growth_percent = v == "off" ? std::nullopt : std::optional<double>(std::stod(v));
+        }
         else if (a == "-h" || a == "--help") return std::nullopt;
         else throw std::invalid_argument("unknown option " + a);
     }
     if (!o.warmup_s) o.warmup_s = std::clamp(o.duration_s / 4.0, 10.0, 120.0);
     if (o.rate_hz <= 0) throw std::invalid_argument("--rate must be positive");
     if (*o.warmup_s < 1 || o.duration_s < *o.warmup_s + kTailS + 2 * kSettleS + 5) {
-        throw std::invalid_argument("--duration must exceed the warm-up (" + std::to_string(*o.warmup_s) + " s) by at least " +
-                                    std::to_string(kTailS + 2 * kSettleS + 5) + " s");
+        std::ostringstream m;
+        m << "--duration must exceed the warm-up (" << *o.warmup_s << " s) by at least " << kTailS + 2 * kSettleS + 5
+          << " s";
+        throw std::invalid_argument(m.str());
     }
     return o;
 }
@@ -744,35 +772,59 @@ json fdsJson(const std::map<std::string, long>& fds) {
     return j;
 }
 
-// Runs the soak; prints the figures; the exit status.
-int soak(Options o) {
-    const bool own_work = o.work.empty();
-    if (own_work) o.work = makeWorkFolder();
-    fs::create_directories(o.work / "logs");
-    const fs::path recording_file = o.work / "soak.mha";
-    const fs::path site = writeSite(o, recording_file);
-    const double warmup_s = *o.warmup_s;
+// Everything measured in one soak.
+struct Results {
+    Point start, warm, end;  // before any client, after warm-up, at the end (both with every client gone)
+    std::vector<std::pair<double, long>> samples;  // VmRSS once a second
+    MixFigures mix;
+    json server_after_warmup;
+    std::string server_end_line;
+    int exit_code = -1;
+    std::optional<std::pair<double, std::uint64_t>> session_end;  // trident's "session ended after T s, N frames"
+    Trident::Status status;                                        // of its last status line
+    fs::path recording_file, stderr_file;
+    Recording recording;
 
+    std::uint64_t frames() const { return session_end ? session_end->second : status.frames; }
+    double durationS() const { return session_end ? session_end->first : status.t_s; }
+    double rateHz() const { return durationS() > 0 ? static_cast<double>(frames()) / durationS() : 0.0; }
+    double growthPercent() const {
+        const auto kb = [](long v) { return static_cast<double>(v); };
+        return warm.rss_kb > 0 ? 100.0 * kb(end.rss_kb - warm.rss_kb) / kb(warm.rss_kb) : 0.0;
+    }
+    // The growth per frame processed between the two points (a writer keeping 8 bytes a frame: 8).
+    double growthBytesPerFrame(double rate_hz) const {
+        const double frames_between = rate_hz * (end.t_s - warm.t_s);
+        return frames_between > 0 ? 1024.0 * static_cast<double>(end.rss_kb - warm.rss_kb) / frames_between : 0.0;
+    }
+};
+
+// Starts trident, runs the mix through warm-up and the rest, takes the two points, waits for the exit and reads
+// the recording. nullopt when trident names no port within 60 s.
+std::optional<Results> runSoak(const Options& o) {
+    Results r;
+    r.recording_file = o.work / "soak.mha";
+    const fs::path site = writeSite(o, r.recording_file);
     Trident trident(o, site);
+    r.stderr_file = trident.stderrFile();
     const auto port = trident.waitForPort(60s);
     if (!port) {
-        std::cerr << "soak: trident named no OpenIGTLink port within 60 s; its log: " << trident.stderrFile().string() << "\n";
+        std::cerr << "soak: trident named no OpenIGTLink port within 60 s; its log: " << r.stderr_file.string() << "\n";
         trident.wait(std::chrono::seconds(static_cast<long>(o.duration_s) + 60));
-        return kExitSetup;
+        return std::nullopt;
     }
     RssSampler sampler(trident.pid());
-    const Point start{secondsSince(trident.started()), rssKb(trident.pid()), fdCounts(trident.pid())};
-    const long baseline_fds = start.fds.at("total");
+    r.start = pointNow(trident);
     std::cerr << "soak: trident pid " << trident.pid() << ", OpenIGTLink port " << *port << ", " << o.rate_hz
-              << " Hz for " << o.duration_s << " s (warm-up " << warmup_s << " s); work folder " << o.work.string() << "\n";
+              << " Hz for " << o.duration_s << " s (warm-up " << *o.warmup_s << " s); work folder " << o.work.string()
+              << "\n";
 
-    MixFigures figures;
     const auto at = [&](double s) {
         return trident.started() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
     };
     // The mix until `until_s` (since trident started) or until trident ends; a progress line a minute.
     auto runMix = [&](double until_s) {
-        Mix mix(*port, figures);
+        Mix mix(*port, r.mix);
         mix.start();
         auto next_progress = Clock::now() + 60s;
         while (Clock::now() < at(until_s) && !trident.ended()) {
@@ -786,110 +838,149 @@ int soak(Options o) {
         }
         mix.stop();
     };
-    runMix(warmup_s);
-    const auto warmup_server = serverFigures(trident.status().server_line);
-    const Point warm = settledPoint(trident, baseline_fds);
+    runMix(*o.warmup_s);
+    r.server_after_warmup = serverFigures(trident.status().server_line);
+    r.warm = settledPoint(trident, r.start.fds.at("total"));
     runMix(o.duration_s - kTailS);
-    const auto end_server_line = trident.status().server_line;
-    const Point end = settledPoint(trident, baseline_fds);
-    const auto samples = sampler.samples();
-    {
-        std::ofstream csv(o.work / "rss.csv");
-        csv << "t_s,vmrss_kb\n";
-        for (const auto& [t, kb] : samples) csv << t << "," << kb << "\n";
-    }
+    r.server_end_line = trident.status().server_line;
+    r.end = settledPoint(trident, r.start.fds.at("total"));
+    r.samples = sampler.samples();
+    std::ofstream csv(o.work / "rss.csv");
+    csv << "t_s,vmrss_kb\n";
+    for (const auto& [t, kb] : r.samples) csv << t << "," << kb << "\n";
 
-    const int exit_code = trident.wait(120s);
-    const auto session_end = trident.sessionEnd();
-    const auto status = trident.status();
-    const Recording recording = readRecording(recording_file);
+    r.exit_code = trident.wait(120s);
+    r.session_end = trident.sessionEnd();
+    r.status = trident.status();
+    r.recording = readRecording(r.recording_file);
+    return r;
+}
 
-    // The figures.
-    const std::uint64_t frames = session_end ? session_end->second : status.frames;
-    const double duration = session_end ? session_end->first : status.t_s;
-    const double rate = duration > 0 ? static_cast<double>(frames) / duration : 0.0;
-    long rss_max = 0;
-    for (const auto& [t, kb] : samples) rss_max = std::max(rss_max, kb);
-    const double growth = warm.rss_kb > 0 ? 100.0 * static_cast<double>(end.rss_kb - warm.rss_kb) / static_cast<double>(warm.rss_kb) : 0.0;
-    // What the growth would be per frame processed between the two points (a writer keeping 8 bytes a frame: 8).
-    const double frames_between = o.rate_hz * (end.t_s - warm.t_s);
-    const double growth_per_frame =
-        frames_between > 0 ? 1024.0 * static_cast<double>(end.rss_kb - warm.rss_kb) / frames_between : 0.0;
-    json readers = json::array();
-    for (const auto& r : figures.readers) readers.push_back(readerJson(r));
-
-    // The targets, in order.
+// The targets of the header, in order: one line for each one missed.
+std::vector<std::string> missedTargets(const Options& o, const Results& r) {
     std::vector<std::string> missed;
-    if (!session_end) missed.push_back("trident did not log the end of its session (see " + trident.stderrFile().string() + ")");
-    if (exit_code != 0) missed.push_back("trident exited with " + std::to_string(exit_code) + " (see " + trident.stderrFile().string() + ")");
-    if (rate < o.min_rate_fraction * o.rate_hz) {
+    const std::string log = " (see " + r.stderr_file.string() + ")";
+    if (!r.session_end) missed.push_back("trident did not log the end of its session" + log);
+    if (r.exit_code != 0) missed.push_back("trident exited with " + std::to_string(r.exit_code) + log);
+    if (r.rateHz() < o.min_rate_fraction * o.rate_hz) {
         std::ostringstream m;
-        m << "rate: " << rate << " Hz is below " << 100 * o.min_rate_fraction << " % of " << o.rate_hz << " Hz";
+        m << "rate: " << r.rateHz() << " Hz is below " << 100 * o.min_rate_fraction << " % of " << o.rate_hz << " Hz";
         missed.push_back(m.str());
     }
-    if (warm.rss_kb <= 0 || end.rss_kb <= 0) missed.push_back("memory: VmRSS could not be read");
-    else if (growth > o.max_rss_growth_percent) {
-        std::ostringstream m;
-        m << "memory: VmRSS grew " << growth << " % after warm-up (" << warm.rss_kb << " -> " << end.rss_kb
-          << " kB), more than " << o.max_rss_growth_percent << " %";
-        missed.push_back(m.str());
-    }
-    if (warm.fds.at("total") < 0 || end.fds.at("total") < 0) missed.push_back("descriptors: /proc/PID/fd could not be read");
-    else if (end.fds.at("total") > warm.fds.at("total")) {
-        missed.push_back("descriptors: " + std::to_string(end.fds.at("total")) + " open at the end, " +
-                         std::to_string(warm.fds.at("total")) + " after warm-up (" + fdsJson(warm.fds).dump() + " -> " +
-                         fdsJson(end.fds).dump() + ")");
-    }
-    for (const auto& r : figures.readers) {
-        const std::string who = "reading client " + r.name + ": ";
-        if (r.dropped() > 0) missed.push_back(who + std::to_string(r.dropped()) + " of " + std::to_string(r.frames_expected) + " frames dropped");
-        if (r.transforms_missing > 0) missed.push_back(who + std::to_string(r.transforms_missing) + " TRANSFORMs missing");
-        if (r.out_of_order > 0) missed.push_back(who + std::to_string(r.out_of_order) + " frames out of order");
-        if (r.empty_sessions > 0) missed.push_back(who + std::to_string(r.empty_sessions) + " of " + std::to_string(r.sessions) + " sessions received no frame");
-        for (const auto& e : r.errors) missed.push_back(who + e);
-    }
-    if (!recording.readable) missed.push_back("recording: " + recording_file.string() + " is not readable: " + recording.error);
-    else {
-        if (recording.frames != frames) {
-            missed.push_back("recording: " + std::to_string(recording.frames) + " frames in the file, " +
-                             std::to_string(frames) + " processed (recorder: " + status.recorder_line + ")");
+    if (o.max_rss_growth_percent) {
+        if (r.warm.rss_kb <= 0 || r.end.rss_kb <= 0) {
+            missed.push_back("memory: VmRSS could not be read");
+        } else if (r.growthPercent() > *o.max_rss_growth_percent) {
+            std::ostringstream m;
+            m << "memory: VmRSS grew " << r.growthPercent() << " % after warm-up (" << r.warm.rss_kb << " -> "
+              << r.end.rss_kb << " kB, " << r.growthBytesPerFrame(o.rate_hz) << " bytes a frame), more than "
+              << *o.max_rss_growth_percent << " %";
+            missed.push_back(m.str());
         }
-        if (!recording.numbers_consecutive) missed.push_back("recording: FrameNumbers do not follow each other: " + recording.error);
     }
+    const long fds_warm = r.warm.fds.at("total"), fds_end = r.end.fds.at("total");
+    if (fds_warm < 0 || fds_end < 0) {
+        missed.push_back("descriptors: /proc/PID/fd could not be read");
+    } else if (fds_end > fds_warm) {
+        missed.push_back("descriptors: " + std::to_string(fds_end) + " open at the end, " + std::to_string(fds_warm) +
+                         " after warm-up (" + fdsJson(r.warm.fds).dump() + " -> " + fdsJson(r.end.fds).dump() + ")");
+    }
+    for (const auto& c : r.mix.readers) {
+        const std::string who = "reading client " + c.name + ": ";
+        if (c.dropped() > 0) {
+            missed.push_back(who + std::to_string(c.dropped()) + " of " + std::to_string(c.frames_expected) +
+                             " frames dropped");
+        }
+        if (c.transforms_missing > 0) {
+            missed.push_back(who + std::to_string(c.transforms_missing) + " TRANSFORMs missing");
+        }
+        if (c.out_of_order > 0) missed.push_back(who + std::to_string(c.out_of_order) + " frames out of order");
+        if (c.empty_sessions > 0) {
+            missed.push_back(who + std::to_string(c.empty_sessions) + " of " + std::to_string(c.sessions) +
+                             " sessions received no frame");
+        }
+        for (const auto& e : c.errors) missed.push_back(who + e);
+    }
+    if (!r.recording.readable) {
+        missed.push_back("recording: " + r.recording_file.string() + " is not readable: " + r.recording.error);
+    } else {
+        if (r.recording.frames != r.frames()) {
+            missed.push_back("recording: " + std::to_string(r.recording.frames) + " frames in the file, " +
+                             std::to_string(r.frames()) + " processed (recorder: " + r.status.recorder_line + ")");
+        }
+        if (!r.recording.numbers_consecutive) {
+            missed.push_back("recording: FrameNumbers do not follow each other: " + r.recording.error);
+        }
+    }
+    return missed;
+}
 
+json figuresJson(const Options& o, const Results& r, const std::vector<std::string>& missed) {
+    long rss_max = 0;
+    for (const auto& [t, kb] : r.samples) rss_max = std::max(rss_max, kb);
+    json readers = json::array();
+    for (const auto& c : r.mix.readers) readers.push_back(readerJson(c));
     json out;
-    out["duration_s"] = duration;
-    out["rate_hz"] = rate;
+    out["duration_s"] = r.durationS();
+    out["rate_hz"] = r.rateHz();
     out["nominal_rate_hz"] = o.rate_hz;
-    out["min_rate_hz_1s"] = status.min_rate_hz;
-    out["frames"] = frames;
-    out["warmup_s"] = warmup_s;
-    out["rss_kb"] = {{"start", start.rss_kb}, {"warmup", warm.rss_kb}, {"end", end.rss_kb}, {"max", rss_max},
-                     {"growth_percent", growth}, {"slope_kb_per_min", slopeKbPerMin(samples, warm.t_s)},
-                     {"growth_bytes_per_frame", growth_per_frame}};
-    out["fds"] = {{"start", start.fds.at("total")}, {"warmup", warm.fds.at("total")}, {"end", end.fds.at("total")},
-                  {"warmup_by_kind", fdsJson(warm.fds)}, {"end_by_kind", fdsJson(end.fds)}};
+    out["min_rate_hz_1s"] = r.status.min_rate_hz;
+    out["frames"] = r.frames();
+    out["warmup_s"] = *o.warmup_s;
+    out["rss_kb"] = {{"start", r.start.rss_kb},
+                     {"warmup", r.warm.rss_kb},
+                     {"end", r.end.rss_kb},
+                     {"max", rss_max},
+                     {"growth_percent", r.growthPercent()},
+                     {"slope_kb_per_min", slopeKbPerMin(r.samples, r.warm.t_s)},
+                     {"growth_bytes_per_frame", r.growthBytesPerFrame(o.rate_hz)},
+                     {"anon_warmup", r.warm.anon_kb},
+                     {"anon_end", r.end.anon_kb},
+                     {"checked", o.max_rss_growth_percent.has_value()}};
+    out["fds"] = {{"start", r.start.fds.at("total")},
+                  {"warmup", r.warm.fds.at("total")},
+                  {"end", r.end.fds.at("total")},
+                  {"warmup_by_kind", fdsJson(r.warm.fds)},
+                  {"end_by_kind", fdsJson(r.end.fds)}};
     out["clients"] = {{"reading", readers},
-                      {"stalled", figures.stalled},
-                      {"garbage", figures.garbage},
-                      {"garbage_bytes", figures.garbage_bytes},
-                      {"churn_connections", figures.churn},
-                      {"connect_failures", figures.connect_failures}};
-    out["server"] = {{"after_warmup", warmup_server}, {"end", serverFigures(end_server_line)}, {"status_line", end_server_line}};
-    out["recording"] = {{"frames", recording.frames}, {"readable", recording.readable},
-                        {"frame_numbers_consecutive", recording.numbers_consecutive}, {"status_line", status.recorder_line}};
-    if (!recording.error.empty()) out["recording"]["error"] = recording.error;
-    out["trident_exit_code"] = exit_code;
+                      {"stalled", r.mix.stalled},
+                      {"garbage", r.mix.garbage},
+                      {"garbage_bytes", r.mix.garbage_bytes},
+                      {"churn_connections", r.mix.churn},
+                      {"connect_failures", r.mix.connect_failures}};
+    out["server"] = {{"after_warmup", r.server_after_warmup},
+                     {"end", serverFigures(r.server_end_line)},
+                     {"status_line", r.server_end_line}};
+    out["recording"] = {{"frames", r.recording.frames},
+                        {"readable", r.recording.readable},
+                        {"frame_numbers_consecutive", r.recording.numbers_consecutive},
+                        {"status_line", r.status.recorder_line}};
+    if (!r.recording.error.empty()) out["recording"]["error"] = r.recording.error;
+    out["trident_exit_code"] = r.exit_code;
     out["passed"] = missed.empty();
     out["missed"] = missed;
-    std::cout << out.dump() << std::endl;
+    return out;
+}
 
-    std::cerr << "soak: " << frames << " frames in " << duration << " s (" << rate << " Hz); VmRSS " << warm.rss_kb << " -> "
-              << end.rss_kb << " kB (" << growth << " %); fds " << warm.fds.at("total") << " -> " << end.fds.at("total")
-              << "; reading clients dropped";
-    for (const auto& r : figures.readers) std::cerr << " " << r.dropped() << "/" << r.frames_expected;
-    std::cerr << "; " << figures.stalled << " stalled, " << figures.garbage << " garbage, " << figures.churn
-              << " churn connections; recording " << recording.frames << " frames\n";
+void printSummary(const Results& r) {
+    std::cerr << "soak: " << r.frames() << " frames in " << r.durationS() << " s (" << r.rateHz() << " Hz); VmRSS "
+              << r.warm.rss_kb << " -> " << r.end.rss_kb << " kB (" << r.growthPercent() << " %); fds "
+              << r.warm.fds.at("total") << " -> " << r.end.fds.at("total") << "; reading clients dropped";
+    for (const auto& c : r.mix.readers) std::cerr << " " << c.dropped() << "/" << c.frames_expected;
+    std::cerr << "; " << r.mix.stalled << " stalled, " << r.mix.garbage << " garbage, " << r.mix.churn
+              << " churn connections; recording " << r.recording.frames << " frames\n";
+}
+
+// Runs the soak; prints the figures; the exit status.
+int soak(Options o) {
+    const bool own_work = o.work.empty();
+    if (own_work) o.work = makeWorkFolder();
+    fs::create_directories(o.work / "logs");
+    const auto results = runSoak(o);
+    if (!results) return kExitSetup;
+    const auto missed = missedTargets(o, *results);
+    std::cout << figuresJson(o, *results, missed).dump() << std::endl;
+    printSummary(*results);
     for (const auto& m : missed) std::cerr << "soak: MISSED " << m << "\n";
     if (!missed.empty()) {
         std::cerr << "soak: the work folder is kept: " << o.work.string() << "\n";
@@ -914,7 +1005,7 @@ int main(int argc, char** argv) {
     }
     if (!options) {
         std::cout << "soak_driver [--duration S] [--warmup S] [--rate HZ] [--trident BIN] [--site-template SITE] "
-                     "[--work DIR] [--keep]\n";
+                     "[--work DIR] [--keep] [--max-rss-growth PCT|off]\n";
         return 0;
     }
     try {

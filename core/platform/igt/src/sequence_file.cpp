@@ -8,6 +8,7 @@
 #include <iomanip>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "trident/sdk/errors.hpp"
 
@@ -401,7 +402,7 @@ SequenceWriter::SequenceWriter(const std::filesystem::path& file, SequenceWriter
             "UltrasoundImageType = BRIGHTNESS\n";
     for (const auto& [k, v] : options_.header) out_ << k << " = " << v << "\n";
     if (!out_) throw ConfigError(file.string(), "cannot write the sequence file");
-    ends_.push_back(static_cast<std::streamoff>(out_.tellp()));
+    header_end_ = static_cast<std::streamoff>(out_.tellp());
 }
 
 SequenceWriter::~SequenceWriter() {
@@ -446,7 +447,6 @@ void SequenceWriter::append(const SequenceFrame& frame) {
                                               " complete frames before, readable");
     }
     ++frames_;
-    ends_.push_back(static_cast<std::streamoff>(out_.tellp()));
 }
 
 // The footer and the frame count of a file whose complete frames end at the put position.
@@ -466,24 +466,60 @@ void SequenceWriter::close() {
     if (out_.fail()) throw ConfigError(file_.string(), "cannot finish the sequence file");
 }
 
-// After a failed write: the bytes on disk hold the frames whose end they reach (a buffered tail may be
-// lost). The file is cut after the last of them and finished; when even the footer does not fit, frames
-// are dropped from the end until it does. Returns the frames kept; throws when not even the header stays.
+namespace {
+
+// The end of the last frame complete before `limit` in `file` (its "Seq_FrameNNNN_ImageStatus" line, the
+// last of every frame, ends with a newline) and the number of frames up to it; {header_end, 0} when none.
+std::pair<std::streamoff, std::size_t> lastCompleteFrame(const std::filesystem::path& file, std::streamoff header_end,
+                                                         std::streamoff limit) {
+    constexpr std::streamoff kWindow = 1 << 16;  // far more than one frame's fields
+    const std::streamoff from = std::max(header_end, limit - kWindow);
+    std::ifstream in(file, std::ios::binary);
+    in.seekg(from);
+    std::string tail(static_cast<std::size_t>(std::max<std::streamoff>(0, limit - from)), '\0');
+    in.read(tail.data(), static_cast<std::streamsize>(tail.size()));
+    tail.resize(static_cast<std::size_t>(in.gcount()));
+    for (std::size_t end = tail.rfind('\n'); end != std::string::npos && end > 0; end = tail.rfind('\n', end - 1)) {
+        const std::size_t begin = tail.rfind('\n', end - 1);
+        const std::size_t start = begin == std::string::npos ? 0 : begin + 1;
+        const std::string line = tail.substr(start, end - start);
+        static const std::string kPrefix = "Seq_Frame";
+        const std::size_t underscore = line.find('_', kPrefix.size());
+        if (line.rfind(kPrefix, 0) != 0 || underscore == std::string::npos ||
+            line.compare(underscore, 15, "_ImageStatus = ") != 0) {
+            if (begin == std::string::npos) break;
+            continue;
+        }
+        std::size_t index = 0;
+        const auto [p, ec] = std::from_chars(line.data() + kPrefix.size(), line.data() + underscore, index);
+        if (ec != std::errc() || p != line.data() + underscore) break;
+        return {from + static_cast<std::streamoff>(end) + 1, index + 1};
+    }
+    return {header_end, 0};
+}
+
+}  // namespace
+
+// After a failed write: the bytes on disk hold the frames whose last line they reach (a buffered tail may be
+// lost). The file is cut after the last of them and finished; when even the footer does not fit, frames are
+// dropped from the end until it does. Returns the frames kept; throws when not even the header stays.
 std::size_t SequenceWriter::salvage() {
     closed_ = true;
     out_.close();
     std::error_code ec;
     const auto on_disk = static_cast<std::streamoff>(std::filesystem::file_size(file_, ec));
-    std::size_t kept = 0;
-    while (!ec && kept < frames_ && ends_[kept + 1] <= on_disk) ++kept;
-    for (std::size_t k = kept + 1; k-- > 0;) {
-        std::filesystem::resize_file(file_, static_cast<std::uintmax_t>(ends_[k]), ec);
+    if (ec) throw ConfigError(file_.string(), "the sequence file could not be finished: " + ec.message());
+    auto [cut, kept] = lastCompleteFrame(file_, header_end_, on_disk);
+    for (;;) {
+        std::filesystem::resize_file(file_, static_cast<std::uintmax_t>(cut), ec);
         if (ec) break;
         out_.clear();
         out_.open(file_, std::ios::binary | std::ios::in | std::ios::out);
         out_.seekp(0, std::ios::end);
-        finish(k);
-        if (!out_.fail()) return k;
+        finish(kept);
+        if (!out_.fail()) return kept;
+        if (kept == 0) break;
+        std::tie(cut, kept) = lastCompleteFrame(file_, header_end_, cut - 1);
     }
     throw ConfigError(file_.string(), "the disk is full and the sequence file could not be finished");
 }

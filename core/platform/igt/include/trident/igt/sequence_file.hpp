@@ -116,7 +116,7 @@ private:
 
     std::streampos dim_pos_{};
     std::size_t frames_ = 0;
-    std::vector<std::streamoff> ends_;  // ends_[k]: the file's size with k complete frames (ends_[0]: the header)
+    std::streamoff header_end_ = 0;  // where the frames begin
     bool closed_ = false;
 };
 
