@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include "trident/virtual_display/virtual_display.hpp"
 
@@ -38,8 +39,16 @@ TEST(VirtualDisplayXvfb, StartsAndStopsAPrivateXvfb) {
     errno = 0;
     EXPECT_EQ(::kill(pid, 0), -1);
     EXPECT_EQ(errno, ESRCH);
-    EXPECT_FALSE(vd::displayUsable(name));
-    EXPECT_FALSE(std::filesystem::exists("/tmp/.X" + name.substr(1) + "-lock"));
+    // Another test's Xvfb may take the freed display number at once: then the display answers again and the
+    // lock file names that server, never the one stopped here.
+    const std::string lock = "/tmp/.X" + name.substr(1) + "-lock";
+    if (std::ifstream in(lock); in) {
+        long lock_pid = 0;
+        in >> lock_pid;
+        EXPECT_NE(lock_pid, static_cast<long>(pid)) << lock << " still names the stopped server";
+    } else {
+        EXPECT_FALSE(vd::displayUsable(name));
+    }
 }
 
 TEST(VirtualDisplayXvfb, UsesDisplayWhenItAnswersAndStartsOneOtherwise) {

@@ -27,7 +27,9 @@ InstrumentModel readInstrumentModel(const config::JsonReader& node) {
     m.tip_mm = node.requiredVector3("tip_mm");
     const Eigen::Vector3d axis = node.requiredVector3("axis");
     if (!(axis.norm() > 1e-9)) node.fail("axis", "expected a non-zero direction, got [0, 0, 0]");
-    m.axis = axis.normalized();
+    // A unit axis is kept bit for bit (normalising it again can move its last bit, and a replayed session
+    // must reproduce the logged guidance exactly).
+    m.axis = std::abs(axis.norm() - 1.0) <= 1e-12 ? axis : Eigen::Vector3d(axis.normalized());
 
     const auto n = node.requiredNumbers("drill_model_to_tool", 16);
     Eigen::Matrix4d t;
