@@ -10,7 +10,7 @@ if(NOT TARGET trident_gui_model)
 endif()
 
 trident_add_test(gui_model_test LABEL unit SOURCES model_test.cpp LIBS trident_gui_model)
-add_dependencies(gui_model_test simulated_tracker)
+add_dependencies(gui_model_test simulated_tracker fiducial_registration trace_registration instrument_file dicom_cbct_loader)
 
 if(NOT TARGET trident_gui_widgets)
     return()
@@ -22,7 +22,7 @@ if(NOT TRIDENT_XVFB)
 endif()
 find_package(Qt5 COMPONENTS Test REQUIRED)
 trident_add_test(gui_app_test LABEL gui SOURCES app_test.cpp LIBS trident_gui_widgets trident_virtual_display Qt5::Test)
-add_dependencies(gui_app_test simulated_tracker trident_gui stalling_fixture)
+add_dependencies(gui_app_test simulated_tracker trident_gui stalling_fixture fiducial_registration trace_registration)
 target_compile_definitions(gui_app_test PRIVATE TRIDENT_GUI_BIN="$<TARGET_FILE:trident_gui>"
     TRIDENT_ENGINE_FIXTURE_DIR="${CMAKE_BINARY_DIR}/tests/engine-fixture-plugins"
     TRIDENT_GUI_SHOTS="${CMAKE_CURRENT_BINARY_DIR}/screenshots")

@@ -333,6 +333,34 @@ TEST(GuiApp, WalkEveryWorkflowStepWithTheSimulatedOperator) {
     child<QCheckBox>(*w, "autoCollect")->setChecked(false);
     for (int r = 0; r < 8; ++r) EXPECT_NE(table->item(r, 2)->text().toStdString(), "—") << r;
     EXPECT_TRUE(child<QLabel>(*w, "registrationQuality")->text().contains("FRE"));
+    // The site's trace method: a landmark added to the table, the tip "traced" while it rests on the tube (too
+    // few points): refused with the reason; back to the fiducial method, its fit is back.
+    auto* methods = child<QComboBox>(*w, "registrationMethod");
+    ASSERT_GE(methods->findText("trace_registration"), 0);
+    EXPECT_FALSE(child<QPushButton>(*w, "traceButton")->isEnabled());
+    methods->setCurrentText("trace_registration");
+    EXPECT_TRUE(child<QPushButton>(*w, "traceButton")->isEnabled());
+    EXPECT_FALSE(model->registration().result.has_value()) << "no trace yet";
+    for (int i = 0; i < 3; ++i) {
+        child<QDoubleSpinBox>(*w, std::array{"landmarkX", "landmarkY", "landmarkZ"}[static_cast<std::size_t>(i)])
+            ->setValue(model->plan()->entry_mm(i));
+    }
+    click(*w, "addLandmarkButton");
+    ASSERT_EQ(table->rowCount(), 9);
+    EXPECT_EQ(table->verticalHeaderItem(8)->text().toStdString(), "L1");
+    click(*w, "traceButton");
+    WAIT_TRUE(child<QLabel>(*w, "traceLabel")->text().startsWith("Tracing:"), 5000);
+    settle(300);
+    click(*w, "traceButton");
+    EXPECT_TRUE(child<QLabel>(*w, "traceLabel")->text().startsWith("Trace: ")) << child<QLabel>(*w, "traceLabel")->text().toStdString();
+    EXPECT_FALSE(model->registration().trace_mm.empty());
+    EXPECT_FALSE(model->registration().result.has_value());
+    const QString refused = child<QLabel>(*w, "registrationLabel")->text();
+    EXPECT_TRUE(refused.startsWith("Registration refused: the trace has")) << refused.toStdString();
+    methods->setCurrentText("fiducial_registration");
+    ASSERT_TRUE(model->registration().result.has_value()) << model->registration().refusal;
+    EXPECT_EQ(model->registration().result->points_used, 8);
+    EXPECT_FALSE(child<QPushButton>(*w, "traceButton")->isEnabled());
     // Verify at a landmark not used (the planned entry on the crest), touched by the QA hand.
     const Eigen::Vector3d landmark = model->plan()->entry_mm;
     for (int i = 0; i < 3; ++i) {
@@ -520,7 +548,7 @@ TEST(GuiApp, AMissingOrBadAlarmSoundIsAMessageNotACrash) {
 TEST(GuiApp, ATrackerStuckInNextFrameIsShownStalledAndTheWindowStaysResponsive) {
     auto site = qaSite();
     site.tracker->plugin = "stalling_fixture";
-    site.tracker->config.params_json = "null";
+    site.tracker->config.params_json = "{}";
     site.plugin_dirs.push_back(TRIDENT_ENGINE_FIXTURE_DIR);
     auto w = openWindow(site, work("stalled-case"));
     WAIT_TRUE(w->statusPanel()->alarmText().contains("TRACKER STALLED"), 5000);

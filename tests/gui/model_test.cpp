@@ -19,7 +19,9 @@
 #include "trident/gui/qa_driver.hpp"
 #include "trident/gui/tracking_service.hpp"
 #include "trident/kernel/site_config.hpp"
+#include "trident/instrument_calibration/instrument_file.hpp"
 #include "trident/phantom/phantom.hpp"
+#include "trident/phantom/trace.hpp"
 
 using namespace trident;
 using namespace trident::gui;
@@ -410,6 +412,82 @@ TEST(CaseModel, TheWholeCaseMatchesTheSimulatedTruthAndReopens) {
     ASSERT_TRUE(reopened.registration().result.has_value());
     ASSERT_TRUE(reopened.verification().has_value());
     EXPECT_GT(reopened.verification()->deviation.entry_mm, 0.4);
+}
+
+// Marker-free: three landmarks picked in the image and touched, then the teeth traced with the tip (the
+// simulator's held-out trace, 0.1 mm noise); the site's trace method registers within its accuracy at the
+// implant site, and the case reopens with the same registration.
+TEST(CaseModel, RegistersFromLandmarksAndATraceOfTheTeethAndReopens) {
+    const fs::path case_dir = workDir("trace-case");
+    const Eigen::Isometry3d reference_to_image = phantom::randomPose(7);
+    Eigen::Vector3d site = Eigen::Vector3d::Zero();
+    Eigen::Matrix4d registered = Eigen::Matrix4d::Zero();
+    {
+        CaseModel model(case_dir);
+        model.loadImage(phantomDir() / "dicom");
+        model.completeLoadImage();
+        const auto& truth = *model.image()->truth;
+        site = truth.site46_crest_mm;
+        InstrumentModel pointer;
+        pointer.name = "pointer";
+        pointer.tool = "handpiece";
+        pointer.tip_mm = Eigen::Vector3d(0.0, 0.0, 100.0);
+        pointer.drill_model_to_tool = RigidTransform(frames::kDrillModel, "handpiece");
+        pointer.drill_lengths_mm = {20.0};
+        instrument_calibration::saveInstrumentFile(pointer, case_dir / "pointer.json");
+        model.loadInstrument(case_dir / "pointer.json");
+        model.completeCalibration();
+
+        const auto methods = model.registrationMethods();
+        ASSERT_NE(std::find(methods.begin(), methods.end(), "trace_registration"), methods.end());
+        model.setRegistrationMethod("trace_registration");
+        EXPECT_EQ(model.registrationInputKind(), "trace");
+        phantom::TraceSimulationOptions o;
+        o.reference_to_image = reference_to_image;
+        const auto trace = phantom::simulateTrace(truth, o);
+        const std::size_t fiducials = model.registration().points_mm.size();
+        for (std::size_t k = 0; k < trace.landmarks_image.size(); ++k) {
+            EXPECT_EQ(model.addLandmark(trace.landmarks_image[k]), fiducials + k);
+            model.setTouchedPoint(fiducials + k, trace.landmarks_reference[k]);
+        }
+        EXPECT_FALSE(model.registration().result.has_value()) << "no trace yet";
+        // The recorded poses of the pointer (tip at each traced point), as the Register step hands them over.
+        std::vector<Eigen::Isometry3d> poses;
+        for (const auto& p : trace.points_reference) {
+            Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
+            m.translation() = p - pointer.tip_mm;
+            poses.push_back(m);
+            poses.push_back(m);  // a tip at rest adds one point
+        }
+        const auto tips = model.traceTips(poses, 0.0);
+        EXPECT_EQ(tips.size(), trace.points_reference.size());
+        model.setTrace(tips);
+        const auto& reg = model.registration();
+        ASSERT_TRUE(reg.result.has_value()) << reg.refusal;
+        ASSERT_TRUE(reg.result->surface_rms_mm.has_value());
+        EXPECT_LT(*reg.result->surface_rms_mm, 0.15);
+        const Eigen::Vector3d at_site = reg.result->moving_to_fixed.applyToPoint(reference_to_image.inverse() * site);
+        EXPECT_LT((at_site - site).norm(), 0.2) << "the trace method's worst case over 20 seeds";
+        registered = reg.result->moving_to_fixed.matrix().matrix();
+
+        // A trace of one flat tooth surface is refused with the reason; the registration is gone until retraced.
+        phantom::TraceSimulationOptions flat = o;
+        flat.flat = true;
+        flat.teeth = {47};
+        model.setTrace(phantom::simulateTrace(truth, flat).points_reference);
+        EXPECT_FALSE(model.registration().result.has_value());
+        EXPECT_FALSE(model.registration().refusal.empty());
+        EXPECT_THROW(model.completeRegistration(), navigation::WorkflowRefused);
+        model.setTrace(tips);
+        ASSERT_TRUE(model.registration().result.has_value());
+        model.completeRegistration();
+    }
+    CaseModel reopened(case_dir);
+    EXPECT_TRUE(reopened.restore().empty());
+    EXPECT_EQ(reopened.registrationMethod(), "trace_registration");
+    EXPECT_EQ(reopened.registration().landmarks, 3u);
+    ASSERT_TRUE(reopened.registration().result.has_value()) << reopened.registration().refusal;
+    EXPECT_TRUE(reopened.registration().result->moving_to_fixed.matrix().matrix().isApprox(registered, 1e-9));
 }
 
 TEST(Panoramic, TheFittedArchFollowsTheTeethAndTheReformatShowsThem) {

@@ -2,7 +2,9 @@
 // trident case record DIR STEP FILE [--anatomy A.json]
 // trident case register DIR --image-points A.csv --tracker-points B.csv [--site SITE.json] [--method PLUGIN]
 //                           [--ordered] [--target x,y,z ...]
-//   registers through the site's registration method (as `trident register`) and records the step when the
+// trident case register DIR --trace TRACE.csv [--volume DICOM_DIR] [--image-points A.csv --tracker-points B.csv] ...
+//   registers through the site's registration method (as `trident register`; with --trace the first method
+//   that takes a trace, matched to --volume or else the case's loaded image) and records the step when the
 //   registration is accepted; a refusal is never recorded.
 //   drives a case's workflow from the command line: each step's result is the JSON another command wrote
 //   (see navigation/case_setup.hpp); recording a step invalidates the steps that depend on it.
@@ -60,7 +62,7 @@ void printStatus(const config::Json& j) {
 
 Runner addCaseCommand(CLI::App& app) {
     struct Options {
-        std::string dir, step, file, anatomy, site, method, image, tracker;
+        std::string dir, step, file, anatomy, site, method, image, tracker, trace, volume;
         std::vector<std::string> targets;
         bool json = false, ordered = false;
     };
@@ -83,10 +85,14 @@ Runner addCaseCommand(CLI::App& app) {
     record->add_flag("--json", opt->json, "The case status after recording, as JSON");
     auto* reg = cmd->add_subcommand("register", "Register through the site's registration method and record the step");
     reg->add_option("DIR", opt->dir, "Case folder (created when absent)")->required();
-    reg->add_option("--image-points", opt->image, "CSV of the fiducials in the image")->required()->check(CLI::ExistingFile);
-    reg->add_option("--tracker-points", opt->tracker, "CSV of the fiducials touched, reference frame")
-        ->required()
+    reg->add_option("--image-points", opt->image, "CSV of the fiducials in the image (with --trace: the coarse landmarks)")
         ->check(CLI::ExistingFile);
+    reg->add_option("--tracker-points", opt->tracker, "CSV of the fiducials (or landmarks) touched, reference frame")
+        ->check(CLI::ExistingFile);
+    reg->add_option("--trace", opt->trace, "CSV of points traced on the teeth, reference frame (trace registration)")
+        ->check(CLI::ExistingFile);
+    reg->add_option("--volume", opt->volume, "With --trace: the CBCT (DICOM folder); default: the case's loaded image")
+        ->check(CLI::ExistingDirectory);
     reg->add_option("--site", opt->site, "Site file: its registration methods and limits")->check(CLI::ExistingFile);
     reg->add_option("--method", opt->method, "Registration plugin (one the site offers; default: the site's first)");
     reg->add_flag("--ordered", opt->ordered, "The tracker points are in the image fiducials' order");
@@ -97,16 +103,42 @@ Runner addCaseCommand(CLI::App& app) {
         if (reg->parsed()) {
             kernel::Session session(opt->site.empty() ? kernel::defaultSite() : kernel::loadSiteConfig(opt->site));
             const auto& roles = session.roles();
+            if (opt->image.empty() != opt->tracker.empty()) {
+                throw ConfigError(opt->image.empty() ? "--image-points" : "--tracker-points",
+                                  "--image-points and --tracker-points go together");
+            }
+            if (opt->trace.empty() && opt->image.empty()) {
+                throw ConfigError("--image-points", "give the fiducials (--image-points and --tracker-points) or a --trace");
+            }
+            if (opt->trace.empty() && !opt->volume.empty()) throw ConfigError("--volume", "--volume goes with --trace");
             RegistrationInput input;
             input.limits = roles.registrationLimits();
             input.ordered = opt->ordered;
-            for (const auto& p : registration::readPointsCsv(opt->image)) input.fixed.push_back({frames::kImage, p});
-            for (const auto& p : registration::readPointsCsv(opt->tracker)) input.moving.push_back({frames::kReference, p});
+            if (!opt->image.empty()) {
+                for (const auto& p : registration::readPointsCsv(opt->image)) input.fixed.push_back({frames::kImage, p});
+                for (const auto& p : registration::readPointsCsv(opt->tracker))
+                    input.moving.push_back({frames::kReference, p});
+            }
+            Volume volume;
+            if (!opt->trace.empty()) {
+                for (const auto& p : registration::readPointsCsv(opt->trace)) input.trace.push_back({frames::kReference, p});
+                std::filesystem::path dicom = opt->volume;
+                if (dicom.empty()) {
+                    if (!wf.done(nav::Step::LOAD_IMAGE) || !wf.result(nav::Step::LOAD_IMAGE).contains("dicom_dir")) {
+                        throw ConfigError("--volume", "the case has no loaded image folder to match the trace to: give --volume DICOM_DIR");
+                    }
+                    dicom = wf.result(nav::Step::LOAD_IMAGE).at("dicom_dir").get<std::string>();
+                }
+                volume = roles.volumeSource()->load(dicom);
+                input.volume = &volume;
+            }
             for (std::size_t i = 0; i < opt->targets.size(); ++i) {
                 input.targets.push_back(
                     {frames::kImage, registration::parsePoint(opt->targets[i], "--target " + std::to_string(i + 1))});
             }
-            const std::string plugin = opt->method.empty() ? roles.defaultRegistrationMethod() : opt->method;
+            const std::string plugin = !opt->method.empty() ? opt->method
+                                       : !opt->trace.empty() ? roles.registrationMethodFor("trace", "--trace")
+                                                             : roles.defaultRegistrationMethod();
             const auto result = roles.registration(plugin)->registerPoints(input);
             if (!result.accepted) {
                 std::cerr << "trident: registration refused (not recorded): " << result.message << "\n";

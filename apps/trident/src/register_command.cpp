@@ -93,20 +93,6 @@ std::string overrides(const Options& opt) {
     return j.dump();
 }
 
-// The method a run uses: --method, else with --trace the first offered method that takes a trace,
-// else the site's default.
-std::string chooseMethod(const kernel::PatientRoles& roles, const Options& opt) {
-    if (!opt.method.empty() || opt.trace.empty()) return opt.method;
-    for (const auto& name : roles.registrationMethods()) {
-        if (roles.registration(name)->inputKind() == "trace") return name;
-    }
-    throw ConfigError("--trace", "no registration method of this site takes a trace (offered: " + [&] {
-        std::string s;
-        for (const auto& n : roles.registrationMethods()) s += (s.empty() ? "" : ", ") + n;
-        return s;
-    }() + ")");
-}
-
 std::string describe(const RegistrationResult& r, const json& report, const std::string& plugin,
                      const std::vector<Eigen::Vector3d>& targets, const std::vector<reg::LandmarkCheck>& checks,
                      const std::vector<igt::Touch>& touches, const RegistrationLimits& limits) {
@@ -237,8 +223,10 @@ Runner addRegisterCommand(CLI::App& app) {
         kernel::Session session(opt->site.empty() ? kernel::defaultSite() : kernel::loadSiteConfig(opt->site));
         const auto& roles = session.roles();
         const auto limits = roles.registrationLimits();
-        const std::string chosen = chooseMethod(roles, *opt);
-        const std::string plugin = chosen.empty() ? roles.defaultRegistrationMethod() : chosen;
+        // --method, else with --trace the first offered method that takes a trace, else the site's default.
+        const std::string plugin = !opt->method.empty() ? opt->method
+                                   : !opt->trace.empty() ? roles.registrationMethodFor("trace", "--trace")
+                                                         : roles.defaultRegistrationMethod();
         const auto method = roles.registration(plugin, overrides(*opt));
 
         RegistrationInput input;

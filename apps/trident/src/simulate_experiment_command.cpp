@@ -1,6 +1,6 @@
 // trident simulate experiment [--config F] [--trials N] [--seed S] [--budget] [--plots auto|vtk|svg]
 //                            [--site SITE.json] [--json] --out DIR
-//   The plan check and the registration go through the site's planner and registration plugins.
+//   The plan check, the registration, the post-op evaluation and the report go through the site's plugins.
 #include <unistd.h>
 
 #include <iomanip>
@@ -9,13 +9,12 @@
 #include "commands.hpp"
 #include "trident/experiment/experiment.hpp"
 #include "trident/kernel/session.hpp"
-#include "trident/report_render/report_render.hpp"
 
 namespace trident::cli {
 
 Runner addSimulateExperimentCommand(CLI::App& parent) {
     struct Options {
-        std::string config, out, site, plots = "auto";
+        std::string config, out, site, plots;  // plots: empty = the reporter's own setting
         int trials = -1;
         std::int64_t seed = -1;
         bool budget = false, json = false, quiet = false;
@@ -28,16 +27,14 @@ Runner addSimulateExperimentCommand(CLI::App& parent) {
     cmd->add_option("--seed", opt->seed, "Random seed")->check(CLI::NonNegativeNumber);
     cmd->add_option("--out", opt->out, "Output folder for report.json, report.csv, report.html")->required();
     cmd->add_flag("--budget", opt->budget, "Also run with one error source off at a time (error budget)");
-    cmd->add_option("--plots", opt->plots, "Report plot renderer: auto (VTK, else SVG), vtk (VTK or fail) or svg")
+    cmd->add_option("--plots", opt->plots, "Report plot renderer: auto (VTK, else SVG), vtk (VTK or fail) or svg; default: the site reporter's")
         ->check(CLI::IsMember({"auto", "vtk", "svg"}));
-    cmd->add_option("--site", opt->site, "Site file choosing the planner and registration plugins")
+    cmd->add_option("--site", opt->site, "Site file choosing the planner, registration, post-op evaluation and reporter plugins")
         ->check(CLI::ExistingFile);
     cmd->add_flag("--json", opt->json, "Print report.json on stdout");
     cmd->add_flag("--quiet", opt->quiet, "No progress on stderr");
     return [opt]() -> int {
         auto config = opt->config.empty() ? experiment::ExperimentConfig{} : experiment::loadConfig(opt->config);
-        report_render::RenderOptions render;
-        render.mode = report_render::parsePlotMode(opt->plots, "--plots");
         if (opt->trials > 0) config.trials = opt->trials;
         if (opt->seed >= 0) config.seed = static_cast<std::uint64_t>(opt->seed);
         std::string last_stage;
@@ -62,8 +59,7 @@ Runner addSimulateExperimentCommand(CLI::App& parent) {
             result = experiment::runExperiment(config, progress, logs, &session.roles());
         }
         if (!opt->quiet && tty) std::cerr << "\n";
-        const auto plots = report_render::renderPlots(experiment::trialRecords(result), render);
-        experiment::writeReport(result, budget, opt->out, plots);
+        const auto written = experiment::writeReport(result, budget, opt->out, session.roles(), opt->plots);
         if (opt->json) {
             auto j = experiment::toJson(result);
             std::cout << j.dump(2) << "\n";
@@ -83,7 +79,8 @@ Runner addSimulateExperimentCommand(CLI::App& parent) {
             std::cout << "  budget: " << b.source << ": entry " << std::setprecision(3) << b.result.entry.mean
                       << " mm, exit " << b.result.exit.mean << " mm, angle " << b.result.angle.mean << " deg\n";
         }
-        std::cout << "plots: " << plots.renderer << " (" << plots.reason << ")\n";
+        const auto plots = written.value("plots", config::Json::object());
+        std::cout << "plots: " << plots.value("renderer", "none") << " (" << plots.value("reason", "") << ")\n";
         std::cout << "report: " << (std::filesystem::path(opt->out) / "report.html").string() << "\n";
         return kOk;
     };

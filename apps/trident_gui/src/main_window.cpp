@@ -296,7 +296,7 @@ void MainWindow::showInViews(CaseChange what) {
         case CaseChange::INSTRUMENT: break;
         case CaseChange::REGISTRATION: {
             const auto& reg = case_->registration();
-            const auto& fiducials = case_->image()->fiducials_mm;
+            const auto& fiducials = reg.points_mm;  // the tube's fiducials and the landmarks added
             std::vector<bool> touched;
             for (std::size_t k = 0; k < fiducials.size(); ++k) {
                 touched.push_back(k < reg.touched_mm.size() && reg.touched_mm[k]);

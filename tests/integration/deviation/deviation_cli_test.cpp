@@ -245,3 +245,49 @@ TEST(DeviationReportPlugin, ReportsThroughTheRegistry) {
     degenerate.plan.apex_mm = degenerate.plan.entry_mm;
     EXPECT_THROW(reporter->report({degenerate}, out), trident::ConfigError);
 }
+
+// What a caller adds (the experiment): the page title, report.json fields over the reporter's own, and HTML
+// sections after the figures; a malformed section names its field.
+TEST(DeviationReportPlugin, TakesTheCallersTitleFieldsAndSections) {
+    trident::kernel::PluginRegistry registry;
+    ASSERT_TRUE(registry.load(fs::path(TRIDENT_PLUGIN_DIR) / "deviation_report.so"));
+    auto reporter = registry.createReporter("deviation_report");
+    trident::PluginConfig cfg;
+    cfg.source = "test";
+    cfg.pointer = "/reporter/params";
+    cfg.params_json = R"({"plots": "svg", "title": "Bench <run>",
+        "json": {"summary": {"source": "caller"}, "budget": [1, 2]},
+        "sections": [{"heading": "Budget", "caption": "Lines", "columns": ["a", "b"], "rows": [["x", ""], ["y", "2"]]},
+                     {"paragraph": "Run time 1 s."}]})";
+    reporter->configure(cfg);
+    trident::Trial t;
+    t.plan.entry_mm = {0, 0, 0};
+    t.plan.apex_mm = {0, 0, -10};
+    t.actual_entry_mm = {0.3, 0, 0};
+    t.actual_apex_mm = {0.3, 0, -10};
+    const auto out = dir() / "plugin-extras";
+    const auto devs = reporter->report({t}, out);
+    ASSERT_EQ(devs.size(), 1u);
+    EXPECT_NEAR(devs[0].entry_mm, 0.3, 1e-12);
+    const auto j = nlohmann::json::parse(readFile(out / "report.json"));
+    EXPECT_EQ(j["summary"], (nlohmann::json{{"source", "caller"}}));  // the caller's field replaces the reporter's
+    EXPECT_EQ(j["budget"], (nlohmann::json{1, 2}));
+    EXPECT_EQ(j["trials"].size(), 1u);  // the reporter's own fields stay
+    EXPECT_EQ(j["plots"]["renderer"], "svg");
+    const auto html = readFile(out / "report.html");
+    EXPECT_TRUE(contains(html, "<title>Bench &lt;run&gt;</title>")) << html.substr(0, 400);
+    EXPECT_TRUE(contains(html, "Budget"));
+    EXPECT_TRUE(contains(html, "<td>y</td>"));
+    EXPECT_TRUE(contains(html, "Run time 1 s."));
+
+    cfg.params_json = R"({"sections": [{"columns": ["a", "b"], "rows": [["only one"]]}]})";
+    try {
+        reporter->configure(cfg);
+        ADD_FAILURE() << "a short row accepted";
+    } catch (const trident::ConfigError& e) {
+        EXPECT_TRUE(contains(e.what(), "test: /reporter/params/sections/0/rows/0")) << e.what();
+        EXPECT_TRUE(contains(e.what(), "2 strings")) << e.what();
+    }
+    cfg.params_json = R"({"json": [1]})";
+    EXPECT_THROW(reporter->configure(cfg), trident::ConfigError);
+}

@@ -195,6 +195,36 @@ TEST(NavigationEngine, ATrackerThatBlocksInNextFrameIsReportedStalledWithinTheSt
     engine.shutdown();
 }
 
+TEST(NavigationEngine, StopReturnsWhenTheTrackerNeverReturnsFromNextFrame) {
+    test::TempDir dir;
+    const auto site = simulatorSite(
+        dir, {{"tracker", {{"plugin", "stalling_fixture"}, {"params", {{"block_at", 5}, {"block_ms", 0}}}}}});
+    auto session = std::make_unique<kernel::Session>(site);
+    auto engine = std::make_unique<NavigationEngine>(*session);
+    ASSERT_TRUE(engine->start().tracker_started);
+    ASSERT_TRUE(waitFor([&] { return engine->snapshot()->stalledAt(SteadyClock::now()).has_value(); }));
+
+    // stop() gives up on the stuck call after stop_timeout: the engine is stopped and says why.
+    engine->stop();
+    const auto stopped = engine->snapshot();
+    EXPECT_FALSE(stopped->running);
+    EXPECT_TRUE(stopped->tracker_failed);
+    const std::string expected = "tracker did not return from nextFrame within " +
+                                 std::to_string(engine->options().stop_timeout.count()) + " ms of stop; it was left behind";
+    EXPECT_EQ(stopped->tracker_error, expected);
+    EXPECT_TRUE(hasAlarm(*stopped, expected));
+    EXPECT_FALSE(stopped->stalledAt(SteadyClock::now() + 10s)) << "a stopped engine is not stalled";
+
+    // A restart gets a new tracker: frames flow until it, too, gets stuck.
+    ASSERT_TRUE(engine->start().tracker_started);
+    EXPECT_TRUE(engine->snapshot()->tracker_error.empty());
+    ASSERT_TRUE(waitFor([&] { return engine->snapshot()->processed >= 5; }));
+
+    // The engine and the session go while both threads are still inside the plugin: no crash, no wait.
+    engine.reset();
+    session.reset();
+}
+
 TEST(NavigationEngine, ASinkThatThrowsIsDroppedAndTrackingGoesOn) {
     test::TempDir dir;
     const auto site = simulatorSite(dir, {{"sinks", json::array({{{"plugin", "engine_fixture"}},

@@ -1,3 +1,6 @@
 trident_add_test(registration_cli_test LABEL integration SOURCES register_cli_test.cpp registration_plugin_test.cpp
     LIBS trident_kernel trident_registration)
 add_dependencies(registration_cli_test trident fiducial_registration)
+
+trident_add_test(trace_cli_test LABEL integration SOURCES trace_cli_test.cpp LIBS trident_phantom nlohmann_json::nlohmann_json)
+add_dependencies(trace_cli_test trident trace_registration dicom_cbct_loader)

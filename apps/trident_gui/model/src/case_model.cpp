@@ -116,6 +116,7 @@ void CaseModel::loadImage(const std::filesystem::path& dicom_dir, const std::str
     s.volume = std::move(volume);
     image_ = std::move(s);
     registration_ = {};
+    registration_.points_mm = image_->fiducials_mm;
     registration_.touched_mm.resize(image_->fiducials_mm.size());
     registration_.fre_mm.assign(image_->fiducials_mm.size(), std::numeric_limits<double>::quiet_NaN());
     plan_.reset();
@@ -247,7 +248,7 @@ void CaseModel::completeCalibration() {
 }
 
 void CaseModel::touchFiducial(std::size_t k, const std::vector<Eigen::Isometry3d>& instrument_in_reference) {
-    if (!image_ || k >= image_->fiducials_mm.size()) throw ConfigError("register", "no fiducial " + std::to_string(k + 1));
+    if (!image_ || k >= registration_.points_mm.size()) throw ConfigError("register", "no point " + std::to_string(k + 1));
     if (!instrument_) throw navigation::WorkflowRefused("register", "calibrate the instrument first");
     if (instrument_in_reference.empty()) {
         throw ConfigError("register", "no frame with both the instrument and the reference visible");
@@ -258,9 +259,37 @@ void CaseModel::touchFiducial(std::size_t k, const std::vector<Eigen::Isometry3d
 }
 
 void CaseModel::setTouchedPoint(std::size_t k, const Eigen::Vector3d& tip_in_reference_mm) {
-    if (!image_ || k >= image_->fiducials_mm.size()) throw ConfigError("register", "no fiducial " + std::to_string(k + 1));
+    if (!image_ || k >= registration_.points_mm.size()) throw ConfigError("register", "no point " + std::to_string(k + 1));
     if (!tip_in_reference_mm.allFinite()) throw ConfigError("register", "the touched point is not finite");
     registration_.touched_mm[k] = tip_in_reference_mm;
+    recomputeRegistration();
+}
+
+std::size_t CaseModel::addLandmark(const Eigen::Vector3d& image_mm) {
+    if (!image_) throw navigation::WorkflowRefused("register", "load an image first");
+    if (!image_mm.allFinite()) throw ConfigError("register", "the landmark is not finite");
+    registration_.points_mm.push_back(image_mm);
+    ++registration_.landmarks;
+    registration_.touched_mm.emplace_back();
+    registration_.fre_mm.push_back(std::numeric_limits<double>::quiet_NaN());
+    return registration_.points_mm.size() - 1;
+}
+
+std::vector<Eigen::Vector3d> CaseModel::traceTips(const std::vector<Eigen::Isometry3d>& instrument_in_reference,
+                                                  double spacing_mm) const {
+    if (!instrument_) throw navigation::WorkflowRefused("register", "calibrate the instrument first");
+    std::vector<Eigen::Vector3d> tips;
+    for (const auto& m : instrument_in_reference) {
+        const Eigen::Vector3d tip = m * instrument_->tip_mm;
+        if (!tip.allFinite()) continue;
+        if (tips.empty() || (tip - tips.back()).norm() > spacing_mm) tips.push_back(tip);
+    }
+    return tips;
+}
+
+void CaseModel::setTrace(std::vector<Eigen::Vector3d> trace_in_reference_mm) {
+    if (!image_) throw navigation::WorkflowRefused("register", "load an image first");
+    registration_.trace_mm = std::move(trace_in_reference_mm);
     recomputeRegistration();
 }
 
@@ -275,16 +304,19 @@ void CaseModel::setRegistrationLimits(const RegistrationLimits& limits) {
 }
 
 std::vector<std::string> CaseModel::registrationMethods() const {
-    std::vector<std::string> point_methods;
+    std::vector<std::string> methods;
     for (const auto& name : roles_->registrationMethods()) {
         try {
-            if (roles_->registration(name)->inputKind() == "points") point_methods.push_back(name);
+            const auto kind = roles_->registration(name)->inputKind();
+            if (kind == "points" || kind == "trace") methods.push_back(name);
         } catch (const Error&) {
             // a method that cannot be configured is not offered; registering with it names the reason
         }
     }
-    return point_methods;
+    return methods;
 }
+
+std::string CaseModel::registrationInputKind() const { return roles_->registration(method_)->inputKind(); }
 
 void CaseModel::setRegistrationMethod(const std::string& plugin) {
     roles_->registration(plugin);  // refuses a method the site does not offer, naming the site field
@@ -303,11 +335,13 @@ void CaseModel::recomputeRegistration() {
     std::vector<std::size_t> index;
     for (std::size_t k = 0; k < registration_.touched_mm.size(); ++k) {
         if (!registration_.touched_mm[k]) continue;
-        fixed.push_back(image_->fiducials_mm[k]);
+        fixed.push_back(registration_.points_mm[k]);
         moving.push_back(*registration_.touched_mm[k]);
         index.push_back(k);
     }
-    if (fixed.size() < 3) return;
+    const auto method = roles_->registration(method_);
+    const bool trace = method->inputKind() == "trace";
+    if (fixed.size() < 3 || (trace && registration_.trace_mm.empty())) return;
     std::vector<Eigen::Vector3d> targets;
     if (plan_) {
         targets = {plan_->entry_mm, plan_->apex_mm};
@@ -320,7 +354,11 @@ void CaseModel::recomputeRegistration() {
     for (const auto& f : fixed) input.fixed.push_back({frames::kImage, f});
     for (const auto& m : moving) input.moving.push_back({frames::kReference, m});
     for (const auto& t : targets) input.targets.push_back({frames::kImage, t});
-    auto r = roles_->registration(method_)->registerPoints(input);
+    if (trace) {
+        for (const auto& p : registration_.trace_mm) input.trace.push_back({frames::kReference, p});
+        input.volume = image_->volume.get();
+    }
+    auto r = method->registerPoints(input);
     for (std::size_t i = 0; i < index.size() && i < r.fre_mm.size(); ++i) registration_.fre_mm[index[i]] = r.fre_mm[i];
     registration_.method = method_;
     if (!r.accepted) {
@@ -372,6 +410,11 @@ void CaseModel::completeRegistration() {
     const auto& r = *registration_.result;
     config::Json touched = config::Json::array();
     for (const auto& t : registration_.touched_mm) touched.push_back(t ? vec(*t) : config::Json());
+    config::Json landmarks = config::Json::array();
+    for (std::size_t k = registration_.points_mm.size() - registration_.landmarks; k < registration_.points_mm.size(); ++k)
+        landmarks.push_back(vec(registration_.points_mm[k]));
+    config::Json trace = config::Json::array();
+    for (const auto& p : registration_.trace_mm) trace.push_back(vec(p));
     config::Json fre = config::Json::array();
     for (double f : registration_.fre_mm) fre.push_back(std::isnan(f) ? config::Json() : config::Json(f));
     config::Json checks = config::Json::array();
@@ -389,7 +432,9 @@ void CaseModel::completeRegistration() {
                                         {"transform", transform},
                                         {"parameters", report.value("parameters", config::Json::object())},
                                         {"reference_to_image", matrixJson(r.moving_to_fixed.matrix().matrix())},
+                                        {"landmarks_mm", landmarks},
                                         {"touched_mm", touched},
+                                        {"trace_mm", trace},
                                         {"fre_mm", fre},
                                         {"fre_rms_mm", r.fre_rms_mm},
                                         {"predicted_tre_mm", registration_.predicted_tre_mm},
@@ -489,6 +534,12 @@ std::vector<std::string> CaseModel::restore() {
         instrument_ = ic::readInstrumentModel(r);
     });
     attempt(Step::REGISTER, [&](const config::Json& j) {
+        if (const auto l = j.find("landmarks_mm"); l != j.end()) {
+            for (const auto& p : *l) addLandmark(vecOf(p));
+        }
+        if (const auto t = j.find("trace_mm"); t != j.end()) {
+            for (const auto& p : *t) registration_.trace_mm.push_back(vecOf(p));
+        }
         const auto& touched = j.at("touched_mm");
         for (std::size_t k = 0; k < touched.size() && k < registration_.touched_mm.size(); ++k) {
             if (!touched[k].is_null()) registration_.touched_mm[k] = vecOf(touched[k]);

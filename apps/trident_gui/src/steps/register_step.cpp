@@ -28,22 +28,25 @@ RegisterStep::RegisterStep(StepContext& context, QWidget* parent)
     : StepWidget(navigation::Step::REGISTER, context, parent),
       live_touches_(context.tracking().instrumentTool(), context.tracking().referenceTool()) {
     auto* v = new QVBoxLayout(this);
-    auto* info = new QLabel("Touch the selected fiducial of the locating tube with the drill tip and collect. "
-                            "Redo a point by selecting it and collecting again.", this);
+    auto* info = new QLabel("Touch the selected point with the tip and collect; redo one by collecting it again.", this);
     info->setWordWrap(true);
     v->addWidget(info);
     auto* method_row = new QHBoxLayout;
-    method_row->addWidget(new QLabel("Registration method (site):", this));
+    method_row->addWidget(new QLabel("Method (site):", this));
     method_ = new QComboBox(this);
     method_->setObjectName("registrationMethod");
     method_row->addWidget(method_, 1);
+    trace_button_ = button("Start tracing", "traceButton", this);
+    trace_button_->setToolTip("Trace methods: run the tip over the occlusal and buccal surfaces of at least three teeth");
+    method_row->addWidget(trace_button_);
     v->addLayout(method_row);
     connect(method_, &QComboBox::currentTextChanged, this, [this](const QString& name) {
         auto& model = context_.caseModel();
         if (name.isEmpty() || name.toStdString() == model.registrationMethod()) return;
         try {
             model.setRegistrationMethod(name.toStdString());
-            spdlog::info("registration method: {}", name.toStdString());
+            spdlog::info("registration method: {} (input {})", name.toStdString(), model.registrationInputKind());
+            showMethodKind();
             context_.caseChanged(CaseChange::REGISTRATION);
         } catch (const std::exception& e) {
             context_.say(e.what(), true);
@@ -57,6 +60,7 @@ RegisterStep::RegisterStep(StepContext& context, QWidget* parent)
     fiducials_->setSelectionBehavior(QAbstractItemView::SelectRows);
     fiducials_->setSelectionMode(QAbstractItemView::SingleSelection);
     fiducials_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    fiducials_->setMinimumHeight(110);  // the header and three rows
     v->addWidget(fiducials_, 1);
     auto* row = new QHBoxLayout;
     auto* collect_button = button("Collect selected", "collectButton", this);
@@ -67,9 +71,14 @@ RegisterStep::RegisterStep(StepContext& context, QWidget* parent)
     auto_collect_ = new QCheckBox("Collect the selected fiducial when the tip rests on it", this);
     auto_collect_->setObjectName("autoCollect");
     v->addWidget(auto_collect_);
+    auto* status_row = new QHBoxLayout;
     touch_ = new QLabel(this);
     touch_->setObjectName("touchLabel");
-    v->addWidget(touch_);
+    status_row->addWidget(touch_, 1);
+    trace_ = new QLabel(this);
+    trace_->setObjectName("traceLabel");
+    status_row->addWidget(trace_);
+    v->addLayout(status_row);
     const auto arm = [this] { touch_armed_after_s_ = live_touches_.lastSampleS(); };
     connect(auto_collect_, &QCheckBox::toggled, this, arm);
     connect(fiducials_, &QTableWidget::itemSelectionChanged, this, arm);
@@ -77,15 +86,21 @@ RegisterStep::RegisterStep(StepContext& context, QWidget* parent)
     registration_->setObjectName("registrationLabel");
     registration_->setWordWrap(true);
     v->addWidget(registration_);
-    auto* check = new QGroupBox("Verify at a landmark not used (image mm)", this);
-    auto* cv = new QHBoxLayout(check);
+    auto* check = new QGroupBox("Landmark (image mm)", this);
+    auto* cv = new QVBoxLayout(check);
+    auto* coordinates = new QHBoxLayout;
     const char* names[] = {"landmarkX", "landmarkY", "landmarkZ"};
     for (std::size_t i = 0; i < 3; ++i) {
         landmark_[i] = coordinate(names[i], check);
-        cv->addWidget(landmark_[i]);
+        coordinates->addWidget(landmark_[i]);
     }
-    auto* touch_landmark = button("Touch landmark", "verifyLandmarkButton", check);
-    cv->addWidget(touch_landmark);
+    cv->addLayout(coordinates);
+    auto* actions = new QHBoxLayout;
+    auto* add_landmark = button("Add to the table", "addLandmarkButton", check);
+    actions->addWidget(add_landmark);
+    auto* touch_landmark = button("Touch to verify", "verifyLandmarkButton", check);
+    actions->addWidget(touch_landmark);
+    cv->addLayout(actions);
     v->addWidget(check);
     verification_ = new QLabel(this);
     verification_->setObjectName("verificationLabel");
@@ -94,6 +109,8 @@ RegisterStep::RegisterStep(StepContext& context, QWidget* parent)
     auto* accept = button("Accept registration", "acceptRegistrationButton", this);
     v->addWidget(accept);
     connect(touch_landmark, &QPushButton::clicked, this, [this] { touchLandmark(); });
+    connect(add_landmark, &QPushButton::clicked, this, [this] { addLandmark(); });
+    connect(trace_button_, &QPushButton::clicked, this, [this] { toggleTrace(); });
     connect(collect_button, &QPushButton::clicked, this, [this] { collect(); });
     connect(forget_button, &QPushButton::clicked, this, [this] { forget(); });
     connect(accept, &QPushButton::clicked, this,
@@ -107,6 +124,63 @@ void RegisterStep::listMethods() {
 
 void RegisterStep::showCaseMethod() {
     method_->setCurrentText(QString::fromStdString(context_.caseModel().registrationMethod()));
+    showMethodKind();
+}
+
+void RegisterStep::showMethodKind() {
+    bool trace = false;
+    try {
+        trace = context_.caseModel().registrationInputKind() == "trace";
+    } catch (const std::exception& e) {
+        context_.say(e.what(), true);
+    }
+    trace_button_->setEnabled(trace || tracing_);
+    if (!trace && !tracing_) trace_->setText("");
+}
+
+void RegisterStep::addLandmark() {
+    try {
+        const auto k = context_.caseModel().addLandmark(landmarkMm());
+        listPoints();
+        fiducials_->selectRow(static_cast<int>(k));
+        context_.caseChanged(CaseChange::REGISTRATION);
+        context_.say(QString("Landmark L%1 added: touch it and collect").arg(context_.caseModel().registration().landmarks));
+    } catch (const std::exception& e) {
+        context_.say(QString("Landmark not added: %1").arg(e.what()), true);
+    }
+}
+
+void RegisterStep::toggleTrace() {
+    auto& tracking = context_.tracking();
+    auto& model = context_.caseModel();
+    if (!tracing_) {
+        if (!model.instrument()) {
+            context_.say("Calibrate the instrument first", true);
+            return;
+        }
+        if (collecting_ || verifying_) {
+            context_.say("Finish the collection in progress first", true);
+            return;
+        }
+        tracking.startRecording();
+        tracing_ = true;
+        trace_button_->setText("Stop tracing");
+        context_.say("Tracing: run the tip over the occlusal and buccal surfaces of at least three teeth…");
+        return;
+    }
+    tracing_ = false;
+    trace_button_->setText("Start tracing");
+    const auto poses = tracking.stopRecording().instrument_in_reference;
+    try {
+        model.setTrace(model.traceTips(poses));
+        context_.caseChanged(CaseChange::REGISTRATION);
+        context_.say(QString("Trace taken: %1 points from %2 frames")
+                         .arg(model.registration().trace_mm.size())
+                         .arg(poses.size()));
+    } catch (const std::exception& e) {
+        context_.say(QString("Trace not taken: %1").arg(e.what()), true);
+    }
+    showMethodKind();
 }
 
 int RegisterStep::selectedFiducial() const { return fiducials_->currentRow(); }
@@ -135,6 +209,10 @@ void RegisterStep::collect() {
         context_.say("Select a fiducial first", true);
         return;
     }
+    if (tracing_) {
+        context_.say("Stop tracing first", true);
+        return;
+    }
     if (!context_.caseModel().instrument()) {
         context_.say("Calibrate the instrument first", true);
         return;
@@ -152,13 +230,22 @@ void RegisterStep::forget() {
 }
 
 void RegisterStep::caseChanged(CaseChange what) {
-    if (what == CaseChange::REGISTRATION) return showRegistration();
-    if (what != CaseChange::IMAGE) return;
-    const auto& fiducials = context_.caseModel().image()->fiducials_mm;
-    fiducials_->setRowCount(static_cast<int>(fiducials.size()));
-    for (int i = 0; i < static_cast<int>(fiducials.size()); ++i) {
-        fiducials_->setVerticalHeaderItem(i, new QTableWidgetItem(QString("F%1").arg(i + 1)));
-        fiducials_->setItem(i, 0, new QTableWidgetItem(fmt(fiducials[static_cast<std::size_t>(i)])));
+    if (what == CaseChange::IMAGE) listPoints();
+    if (what == CaseChange::REGISTRATION) {
+        if (fiducials_->rowCount() != static_cast<int>(context_.caseModel().registration().points_mm.size())) listPoints();
+        showRegistration();
+    }
+}
+
+void RegisterStep::listPoints() {
+    const auto& reg = context_.caseModel().registration();
+    const std::size_t fiducials = reg.points_mm.size() - reg.landmarks;
+    fiducials_->setRowCount(static_cast<int>(reg.points_mm.size()));
+    for (std::size_t k = 0; k < reg.points_mm.size(); ++k) {
+        const int i = static_cast<int>(k);
+        const QString name = k < fiducials ? QString("F%1").arg(k + 1) : QString("L%1").arg(k - fiducials + 1);
+        fiducials_->setVerticalHeaderItem(i, new QTableWidgetItem(name));
+        fiducials_->setItem(i, 0, new QTableWidgetItem(fmt(reg.points_mm[k])));
     }
 }
 
@@ -179,7 +266,31 @@ void RegisterStep::showRegistration() {
     if (!reg.retouch.empty() && !collecting_) T.selectRow(static_cast<int>(reg.retouch.front()));
     verification_->setText(reg.checks.empty() ? "" : verification_->text());
     if (reg.checks.empty()) verification_->setStyleSheet("");
-    if (reg.result) {
+    bool trace = false;
+    try {
+        trace = model.registrationInputKind() == "trace";
+    } catch (const std::exception&) {
+        // a method that cannot be configured: its refusal names the reason
+    }
+    if (!tracing_ && !trace) trace_->setText("");
+    if (!tracing_ && trace) {
+        trace_->setText(reg.trace_mm.empty() ? "No trace"
+                                             : QString("Trace: %1 point%2")
+                                                   .arg(reg.trace_mm.size())
+                                                   .arg(reg.trace_mm.size() == 1 ? "" : "s"));
+    }
+    if (reg.result && reg.result->surface_rms_mm) {
+        QString text = QString("Surface RMS %1 mm over %2 trace points, %3 rejected (limit %4 mm); predicted error at "
+                               "the apex %5 mm")
+                           .arg(fmt(*reg.result->surface_rms_mm, 3))
+                           .arg(reg.result->points_used)
+                           .arg(reg.result->points_rejected)
+                           .arg(fmt(model.registrationLimits().max_fre_mm, 2))
+                           .arg(fmt(reg.predicted_tre_mm, 3));
+        for (const auto& w : reg.result->warnings) text += "\nwarning: " + QString::fromStdString(w);
+        registration_->setText(text);
+        registration_->setStyleSheet("");
+    } else if (reg.result) {
         QString text = QString("FRE RMS %1 mm over %2 of %3 fiducials (limit %4 mm); predicted TRE at the apex %5 mm")
                            .arg(fmt(reg.result->fre_rms_mm, 3))
                            .arg(reg.result->points_used)
@@ -193,12 +304,14 @@ void RegisterStep::showRegistration() {
         registration_->setText("Registration refused: " + QString::fromStdString(reg.refusal));
         registration_->setStyleSheet(kAlarmStyle);
     } else {
-        registration_->setText("Collect at least 3 fiducials");
+        registration_->setText(trace ? "Collect at least 3 points (the coarse start) and trace the teeth"
+                                     : "Collect at least 3 fiducials");
         registration_->setStyleSheet("");
     }
 }
 
 void RegisterStep::refresh(const TrackingSnapshot& snap, bool in_front) {
+    if (tracing_) trace_->setText(QString("Tracing: %1 frames").arg(context_.tracking().recording().instrument_in_reference.size()));
     if (collecting_) finishCollecting();
     if (in_front && context_.caseModel().instrument()) updateLiveTouch(snap);
     if (verifying_) finishVerifying();
@@ -262,7 +375,8 @@ void RegisterStep::updateLiveTouch(const TrackingSnapshot& snap) {
     touch_->setText(QString("Touch taken: %1 frames, RMS %2 mm").arg(t.frames).arg(fmt(t.rms_mm, 2)));
     const int row = fiducials_->currentRow();
     // Only a touch begun after the fiducial was selected (or collecting on touch was switched on) is its touch.
-    if (!auto_collect_->isChecked() || collecting_ || verifying_ || row < 0 || t.begin_s < touch_armed_after_s_) {
+    if (!auto_collect_->isChecked() || tracing_ || collecting_ || verifying_ || row < 0 ||
+        t.begin_s < touch_armed_after_s_) {
         return;
     }
     try {

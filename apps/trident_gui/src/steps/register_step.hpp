@@ -1,7 +1,8 @@
 #pragma once
-// 4. Register patient: the site's point registration method, the tube's fiducials collected one by one (a
-// recording while the tip rests on the selected one, or a live touch), the fit's quality, a check at a
-// landmark not used; accept.
+// 4. Register patient: the site's registration method; the tube's fiducials (and landmarks picked in the
+// image) collected one by one (a recording while the tip rests on the selected one, or a live touch); with a
+// trace method, the teeth traced with the tip (the touched points are its coarse start); the fit's quality,
+// a check at a landmark not used; accept.
 #include <array>
 #include <optional>
 
@@ -12,6 +13,7 @@ class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
+class QPushButton;
 class QTableWidget;
 
 namespace trident::gui {
@@ -38,6 +40,11 @@ private:
     void finishVerifying();
     void updateLiveTouch(const TrackingSnapshot& snap);
     void showRegistration();
+    void listPoints();    // the table's rows: the registration's image points
+    void addLandmark();   // the landmark box's point, appended to the table
+    void toggleTrace();   // starts a trace recording, or stops it and registers from it
+    void showMethodKind();
+
 
     QComboBox* method_ = nullptr;  // the site's point registration methods
     QTableWidget* fiducials_ = nullptr;
@@ -46,6 +53,9 @@ private:
     QLabel* registration_ = nullptr;
     std::array<QDoubleSpinBox*, 3> landmark_{};  // verification landmark, image frame
     QLabel* verification_ = nullptr;
+    QPushButton* trace_button_ = nullptr;
+    QLabel* trace_ = nullptr;                    // trace methods: the trace's points, or the recording's frames
+    bool tracing_ = false;
     std::optional<std::size_t> collecting_;      // the fiducial being recorded
     std::optional<Eigen::Vector3d> verifying_;   // the landmark being touched (image frame)
     LiveTouches live_touches_;

@@ -1,6 +1,7 @@
 #include "trident/navigation_engine/engine.hpp"
 
 #include <algorithm>
+#include <condition_variable>
 #include <ctime>
 #include <iomanip>
 #include <sstream>
@@ -10,6 +11,7 @@ namespace trident::navigation_engine {
 namespace {
 
 constexpr std::size_t kMaxAlarms = 50;
+constexpr const char* kNonStandard = "a non-standard exception";
 
 double msBetween(SteadyClock::time_point a, SteadyClock::time_point b) {
     return std::chrono::duration<double, std::milli>(b - a).count();
@@ -28,7 +30,7 @@ std::optional<std::string> callPlugin(Call&& call) {
     } catch (const std::exception& e) {
         return std::string(e.what());
     } catch (...) {
-        return std::string("a non-standard exception");
+        return std::string(kNonStandard);
     }
 }
 
@@ -89,6 +91,17 @@ struct NavigationEngine::Navigation {
     NavigationSummary summary;
 };
 
+// The loop thread's link to the engine. The thread holds `mutex` while it works on the engine and releases it
+// around each tracker call; stop() takes it to leave a thread stuck in a call behind (`left_behind`), after which
+// the thread touches only this block and its tracker.
+struct NavigationEngine::Loop {
+    std::mutex mutex;
+    std::condition_variable finished_cv;
+    bool finished = false;
+    bool left_behind = false;
+    const char* in_call = nullptr;  // the tracker call in progress
+};
+
 struct NavigationEngine::Sink {
     std::string plugin;
     std::shared_ptr<TrackingSink> sink;  // null once failed or dropped
@@ -119,21 +132,20 @@ void NavigationEngine::alarm(const std::string& source, const std::string& messa
     session_.events().publish({"alarm", source, kernel::Severity::Alarm, message, now()});
 }
 
-// Every call into the tracker plugin is guarded here, while its library is loaded: an exception object
-// whose type lives in the plugin must not outlive the session.
-template <typename Call>
-bool NavigationEngine::guardedTracker(const char* what, Call&& call) {
-    try {
-        call();
-        return true;
-    } catch (const std::exception& e) {
-        tracker_error_ = std::string("tracker ") + what + " failed: " + e.what();
-    } catch (...) {
-        tracker_error_ = std::string("tracker ") + what + " failed with a non-standard exception";
-    }
+bool NavigationEngine::trackerFailed(const char* what, const std::string& error) {
+    tracker_error_ = std::string("tracker ") + what + " failed" +
+                     (error == kNonStandard ? std::string(" with ") + kNonStandard : ": " + error);
     tracker_failed_ = true;
     alarm(tracker_plugin_.empty() ? "tracker" : tracker_plugin_, tracker_error_);
     return false;
+}
+
+// Every call into the tracker plugin is guarded, while its library is loaded: an exception object whose type
+// lives in the plugin must not outlive the session.
+template <typename Call>
+bool NavigationEngine::guardedTracker(const char* what, Call&& call) {
+    const auto error = callPlugin(std::forward<Call>(call));
+    return !error || trackerFailed(what, *error);
 }
 
 StartResult NavigationEngine::start() {
@@ -182,14 +194,31 @@ StartResult NavigationEngine::start() {
     refreshStatus(nullptr);  // the camera statistics come with the loop's first status refresh
     publish(true);
     stop_ = false;
-    thread_ = std::thread([this, tracker = std::move(tracker)]() mutable { run(std::move(tracker)); });
+    loop_ = std::make_shared<Loop>();
+    thread_ = std::thread([this, loop = loop_, tracker = std::move(tracker)]() mutable { run(loop, std::move(tracker)); });
     return result;
 }
 
 void NavigationEngine::stop() {
     stop_ = true;
     if (!thread_.joinable()) return;
-    thread_.join();
+    std::unique_lock lock(loop_->mutex);
+    if (loop_->finished_cv.wait_for(lock, options_.stop_timeout, [&] { return loop_->finished; })) {
+        lock.unlock();
+        thread_.join();
+    } else {
+        // The tracker is inside a call that does not return: its thread is left behind and never touches the
+        // engine again (it stops and destroys the tracker if the call ever returns).
+        loop_->left_behind = true;
+        const std::string call = loop_->in_call ? loop_->in_call : "its call";
+        lock.unlock();
+        thread_.detach();
+        tracker_error_ = "tracker did not return from " + call + " within " +
+                         std::to_string(options_.stop_timeout.count()) + " ms of stop; it was left behind";
+        tracker_failed_ = true;
+        alarm(tracker_plugin_.empty() ? "tracker" : tracker_plugin_, tracker_error_);
+    }
+    loop_.reset();
     refreshStatus(nullptr);
     publish(false);
 }
@@ -207,26 +236,44 @@ void NavigationEngine::shutdown() {
     publish(false);
 }
 
-void NavigationEngine::run(std::shared_ptr<TrackerDevice> tracker) {
-    while (!stop_) {
+void NavigationEngine::run(const std::shared_ptr<Loop>& loop, std::shared_ptr<TrackerDevice> tracker) {
+    const auto frame_timeout = options_.frame_timeout;
+    std::unique_lock lock(loop->mutex);
+    // A tracker call, made with the engine unlocked (stop() may leave this thread behind meanwhile).
+    const auto unlocked = [&](const char* what, auto&& call) {
+        loop->in_call = what;
+        lock.unlock();
+        auto error = callPlugin(call);
+        lock.lock();
+        loop->in_call = nullptr;
+        return error;
+    };
+    bool ok = true;
+    while (ok && !stop_) {
         std::optional<TrackingFrame> frame;
-        bool ok = guardedTracker("frame", [&] { frame = tracker->nextFrame(options_.frame_timeout); });
+        const auto error = unlocked("nextFrame", [&] { frame = tracker->nextFrame(frame_timeout); });
+        if (loop->left_behind) break;
+        ok = !error || trackerFailed("frame", *error);
         if (ok && frame) onFrame(*frame);
         const auto now = SteadyClock::now();
         // The one stale check of a pass, with or without a frame.
         monitor_->publishStale(now);
         if (ok && now - last_status_ >= options_.status_interval) ok = refreshStatus(tracker.get());
+        if (ok && (!frame || now - last_publish_ >= options_.min_publish_interval)) publish(true);
+    }
+    // Stopped, failed (the device is stopped the same way) or left behind.
+    const auto stop_error = unlocked("stop", [&] { tracker->stop(); });
+    unlocked("its destructor", [&] { tracker.reset(); });
+    if (!loop->left_behind) {
+        if (stop_error) trackerFailed("stop", *stop_error);
         if (!ok) {
-            // The device failed: stop it (guarded the same way), drop it, and say so in the snapshot.
-            guardedTracker("stop", [&] { tracker->stop(); });
-            tracker.reset();
+            // The device failed: say so in the snapshot.
             camera_statistics_.clear();
             publish(false);
-            return;
         }
-        if (!frame || now - last_publish_ >= options_.min_publish_interval) publish(true);
     }
-    guardedTracker("stop", [&] { tracker->stop(); });
+    loop->finished = true;
+    loop->finished_cv.notify_all();
 }
 
 void NavigationEngine::onFrame(const TrackingFrame& frame) {

@@ -323,27 +323,31 @@ void writeFigures(const ReportPlots& plots, const std::filesystem::path& out_dir
 
 void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
                  const nlohmann::json& parameters) {
-    writeReport(trials, out_dir, parameters, {});
+    writeReport(trials, out_dir, parameters, ReportExtras{});
 }
 
 void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
                  const nlohmann::json& parameters, const std::function<void(HtmlReport&)>& extend) {
-    writeReport(trials, out_dir, parameters, extend, {});
+    ReportExtras extras;
+    extras.extend = extend;
+    writeReport(trials, out_dir, parameters, extras);
 }
 
 void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
-                 const nlohmann::json& parameters, const std::function<void(HtmlReport&)>& extend,
-                 const ReportPlots& plots) {
+                 const nlohmann::json& parameters, const ReportExtras& extras, const ReportPlots& plots) {
     if (trials.empty()) throw ConfigError("", "report: no trials to report");
+    if (!extras.json.is_object()) throw ConfigError("", "report: the added JSON fields must be an object");
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
     if (ec || !std::filesystem::is_directory(out_dir))
         throw Error(out_dir.string() + ": cannot create the report folder" + (ec ? " (" + ec.message() + ")" : ""));
     writeFigures(plots, out_dir);
-    writeText(out_dir / "report.json", reportJson(trials, parameters, plots).dump(2) + "\n");
+    auto json = reportJson(trials, parameters, plots);
+    for (const auto& [key, value] : extras.json.items()) json[key] = value;
+    writeText(out_dir / "report.json", json.dump(2) + "\n");
     writeText(out_dir / "report.csv", reportCsv(trials));
-    auto html = reportHtml(trials, parameters, "Trident deviation report", plots);
-    if (extend) extend(html);
+    auto html = reportHtml(trials, parameters, extras.title, plots);
+    if (extras.extend) extras.extend(html);
     html.write(out_dir / "report.html");
 }
 

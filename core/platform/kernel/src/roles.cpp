@@ -326,6 +326,17 @@ std::vector<std::string> PatientRoles::registrationMethods() const {
 
 std::string PatientRoles::defaultRegistrationMethod() const { return registrationSpecs().front().plugin; }
 
+std::string PatientRoles::registrationMethodFor(const std::string& kind, const std::string& what) const {
+    std::string offered;
+    for (const auto& name : registrationMethods()) {
+        const auto method = registration(name);
+        if (method->inputKind() == kind) return name;
+        offered += (offered.empty() ? "" : ", ") + name + " (input '" + method->inputKind() + "')";
+    }
+    throw ConfigError(what, "needs a registration method of input kind '" + kind + "', and the site offers none (" +
+                                (offered.empty() ? "no method loaded" : offered) + ")");
+}
+
 std::shared_ptr<RegistrationMethod> PatientRoles::registration(const std::string& plugin,
                                                                const std::string& overrides) const {
     const auto specs = registrationSpecs();

@@ -385,21 +385,6 @@ TrialRegistration registerByTrace(const ExperimentConfig& c, Bench& bench, const
     return {method.registerPoints(in), tracker_noise};
 }
 
-// The first of the site's registration methods whose input kind is `kind` ("points", "trace").
-std::pair<std::string, std::shared_ptr<RegistrationMethod>> registrationMethodOf(const kernel::PatientRoles& roles,
-                                                                                 const std::string& kind,
-                                                                                 const std::string& registration) {
-    std::string offered;
-    for (const auto& name : roles.registrationMethods()) {
-        auto method = roles.registration(name);
-        if (method->inputKind() == kind) return {name, method};
-        offered += (offered.empty() ? "" : ", ") + name + " (input '" + method->inputKind() + "')";
-    }
-    throw ConfigError("experiment: registration",
-                      "\"" + registration + "\" needs a registration method of input kind '" + kind +
-                          "', and the site offers none (" + (offered.empty() ? "no method loaded" : offered) + ")");
-}
-
 config::Json registrationStep(const ExperimentConfig& c, const std::string& plugin) {
     if (c.registration_ideal) return {{"method", "ideal"}, {"note", "the true reference -> image transform"}};
     if (c.registration == "fiducial") {
@@ -514,8 +499,9 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
     std::string registration_plugin = "(none: ideal)";
     std::shared_ptr<RegistrationMethod> registration_method;
     if (!c.registration_ideal) {
-        std::tie(registration_plugin, registration_method) =
-            registrationMethodOf(*roles, c.registration == "trace" ? "trace" : "points", c.registration);
+        registration_plugin = roles->registrationMethodFor(c.registration == "trace" ? "trace" : "points",
+                                                           "experiment: registration \"" + c.registration + "\"");
+        registration_method = roles->registration(registration_plugin);
     }
     std::shared_ptr<PostopEvaluator> evaluator;
     if (c.measure == "postop_ct") evaluator = roles->postopEvaluator();

@@ -3,8 +3,9 @@
 #include <iomanip>
 #include <sstream>
 
-#include "trident/deviation/report.hpp"
 #include "trident/experiment/experiment.hpp"
+#include "trident/kernel/roles.hpp"
+#include "trident/sdk/reporter.hpp"
 
 namespace trident::experiment {
 
@@ -24,15 +25,6 @@ std::string meanStd(const Stats& s, int digits) { return num(s.mean, digits) + "
 constexpr const char* kMeasurementLine = "measurement (post-op CBCT vs true path, |difference|)";
 
 }  // namespace
-
-std::vector<deviation::TrialRecord> trialRecords(const ExperimentResult& r) {
-    std::vector<deviation::TrialRecord> out;
-    for (const auto& t : r.trials) {
-        out.push_back(deviation::makeTrialRecord("trial " + std::to_string(t.index + 1), t.planned_entry,
-                                                 t.planned_apex, t.actual_entry, t.actual_apex));
-    }
-    return out;
-}
 
 config::Json toJson(const ExperimentResult& r) {
     config::Json trials = config::Json::array();
@@ -112,52 +104,30 @@ config::Json toJson(const ExperimentResult& r) {
     return j;
 }
 
-void writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budget, const std::filesystem::path& out,
-                 const deviation::ReportPlots& plots) {
-    std::filesystem::create_directories(out);
-    const auto recs = trialRecords(r);
-    auto j = toJson(r);
-    const auto deviation_json = deviation::reportJson(recs, {}, plots);
-    j["reference"] = deviation_json["reference"];
-    j["plots"] = deviation_json["plots"];
-    deviation::writeFigures(plots, out);
-    if (!budget.empty()) {
-        config::Json b = config::Json::array();
-        for (const auto& line : budget) {
-            b.push_back({{"source", line.source},
-                         {"entry_mm", statsJson(line.result.entry)},
-                         {"exit_mm", statsJson(line.result.exit)},
-                         {"angle_deg", statsJson(line.result.angle)}});
-        }
-        if (const auto& m = budget.front().result.measurement) {
-            b.push_back({{"source", kMeasurementLine},
-                         {"entry_mm", statsJson(m->entry_error)},
-                         {"exit_mm", statsJson(m->exit_error)},
-                         {"angle_deg", statsJson(m->angle_error)}});
-        }
-        j["budget"] = b;
-    }
-    {
-        std::ofstream f(out / "report.json");
-        f << j.dump(2) << "\n";
-        if (!f) throw Error((out / "report.json").string() + ": cannot be written");
-    }
-    {
-        std::ofstream f(out / "report.csv");
-        f << deviation::reportCsv(recs);
-        if (!f) throw Error((out / "report.csv").string() + ": cannot be written");
-    }
-    auto html = deviation::reportHtml(recs, toJson(r.config), "Trident simulated phantom experiment", plots);
-    html.addHeading("Table 2 layout: comparison of implant methods (means)");
-    std::vector<std::vector<std::string>> t2 = {{"Manual operation [11]", "1.67", "2.51", "7.69"},
-                                                {"Block et al. [24]", "1.37", "1.56", "3.62"},
-                                                {"Tahmaseb et al. [25]", "1.45", "2.99", "4.00"},
-                                                {"Stefanelli et al. [26]", "0.71", "1.00", "2.26"},
-                                                {"Bi et al. 2022 (paper)", "0.55", "0.88", "2.23"},
-                                                {"Trident, simulated (this run)", num(r.entry.mean, 2),
-                                                 num(r.exit.mean, 2), num(r.angle.mean, 2)}};
-    html.addTable("Entry / exit deviation (mm) and angle deviation (degrees); the literature rows are the paper's Table 2",
-                  {"Method", "Entry (mm)", "Exit (mm)", "Angle (°)"}, t2);
+namespace {
+
+config::Json tableSection(const std::string& heading, const std::string& caption, const std::vector<std::string>& columns,
+                          const std::vector<std::vector<std::string>>& rows) {
+    config::Json s = {{"caption", caption}, {"columns", columns}, {"rows", rows}};
+    if (!heading.empty()) s["heading"] = heading;
+    return s;
+}
+
+// The report's HTML sections after the deviation plots: the paper's Table 2, the error budget, the pipeline's
+// steps, navigation per trial and the post-op measurement.
+config::Json htmlSections(const ExperimentResult& r, const std::vector<BudgetLine>& budget) {
+    config::Json sections = config::Json::array();
+    const std::vector<std::vector<std::string>> t2 = {{"Manual operation [11]", "1.67", "2.51", "7.69"},
+                                                      {"Block et al. [24]", "1.37", "1.56", "3.62"},
+                                                      {"Tahmaseb et al. [25]", "1.45", "2.99", "4.00"},
+                                                      {"Stefanelli et al. [26]", "0.71", "1.00", "2.26"},
+                                                      {"Bi et al. 2022 (paper)", "0.55", "0.88", "2.23"},
+                                                      {"Trident, simulated (this run)", num(r.entry.mean, 2),
+                                                       num(r.exit.mean, 2), num(r.angle.mean, 2)}};
+    sections.push_back(tableSection(
+        "Table 2 layout: comparison of implant methods (means)",
+        "Entry / exit deviation (mm) and angle deviation (degrees); the literature rows are the paper's Table 2",
+        {"Method", "Entry (mm)", "Exit (mm)", "Angle (°)"}, t2));
     if (!budget.empty()) {
         std::vector<std::vector<std::string>> rows;
         for (const auto& line : budget) {
@@ -168,14 +138,13 @@ void writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budge
             rows.push_back({kMeasurementLine, meanStd(m->entry_error, 3), meanStd(m->exit_error, 3),
                             meanStd(m->angle_error, 2)});
         }
-        html.addHeading("Error budget");
-        html.addTable("The same trials with one error source switched off at a time (mean ± std)",
-                      {"Configuration", "Entry (mm)", "Exit (mm)", "Angle (°)"}, rows);
+        sections.push_back(tableSection("Error budget", "The same trials with one error source switched off at a time (mean ± std)",
+                                        {"Configuration", "Entry (mm)", "Exit (mm)", "Angle (°)"}, rows));
     }
-    html.addHeading("Pipeline steps");
     std::vector<std::vector<std::string>> steps;
     for (const auto& [name, value] : r.steps.items()) steps.push_back({name, value.dump()});
-    html.addTable("What each step of the pipeline measured in this run", {"Step", "Result"}, steps);
+    sections.push_back(tableSection("Pipeline steps", "What each step of the pipeline measured in this run",
+                                    {"Step", "Result"}, steps));
     std::vector<std::vector<std::string>> tracking;
     for (const auto& t : r.trials) {
         tracking.push_back({std::to_string(t.index + 1), std::to_string(t.frames), std::to_string(t.degraded_frames),
@@ -183,11 +152,11 @@ void writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budge
                             t.registration, num(t.registration_fre_mm), num(t.predicted_tre_mm), num(t.true_tre_mm),
                             t.completed ? "yes" : "no"});
     }
-    html.addTable("Navigation per trial",
-                  {"Trial", "Frames", "Degraded", "Invalid", "Camera blocked", "Registration",
-                   "Registration FRE / surface RMS (mm)",
-                   "Predicted TRE at apex (mm)", "True TRE at apex (mm)", "Reached the apex"},
-                  tracking);
+    sections.push_back(tableSection("", "Navigation per trial",
+                                    {"Trial", "Frames", "Degraded", "Invalid", "Camera blocked", "Registration",
+                                     "Registration FRE / surface RMS (mm)", "Predicted TRE at apex (mm)",
+                                     "True TRE at apex (mm)", "Reached the apex"},
+                                    tracking));
     if (r.measurement) {
         std::vector<std::vector<std::string>> rows;
         for (const auto& t : r.trials) {
@@ -204,15 +173,64 @@ void writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budge
         const auto& m = *r.measurement;
         rows.push_back({"mean ± std", meanStd(r.entry, 3), meanStd(r.exit, 3), meanStd(r.angle, 2),
                         meanStd(m.entry, 3), meanStd(m.exit, 3), meanStd(m.angle, 2)});
-        html.addHeading("Measured from the post-operative CBCT");
-        html.addTable("The deviations from the true drilled path and as measured from a post-op CBCT of the drilled "
-                      "phantom (the paper's method); " + std::to_string(m.refused) + " evaluation(s) refused",
-                      {"Trial", "True entry (mm)", "True exit (mm)", "True angle (°)", "Measured entry (mm)",
-                       "Measured exit (mm)", "Measured angle (°)"},
-                      rows);
+        sections.push_back(tableSection(
+            "Measured from the post-operative CBCT",
+            "The deviations from the true drilled path and as measured from a post-op CBCT of the drilled phantom (the "
+            "paper's method); " + std::to_string(m.refused) + " evaluation(s) refused",
+            {"Trial", "True entry (mm)", "True exit (mm)", "True angle (°)", "Measured entry (mm)", "Measured exit (mm)",
+             "Measured angle (°)"},
+            rows));
     }
-    html.addParagraph("Run time " + num(r.seconds, 1) + " s.");
-    html.write(out / "report.html");
+    sections.push_back({{"paragraph", "Run time " + num(r.seconds, 1) + " s."}});
+    return sections;
+}
+
+}  // namespace
+
+config::Json writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budget,
+                         const std::filesystem::path& out, const kernel::PatientRoles& roles,
+                         const std::string& plots) {
+    auto j = toJson(r);
+    if (!budget.empty()) {
+        config::Json b = config::Json::array();
+        for (const auto& line : budget) {
+            b.push_back({{"source", line.source},
+                         {"entry_mm", statsJson(line.result.entry)},
+                         {"exit_mm", statsJson(line.result.exit)},
+                         {"angle_deg", statsJson(line.result.angle)}});
+        }
+        if (const auto& m = budget.front().result.measurement) {
+            b.push_back({{"source", kMeasurementLine},
+                         {"entry_mm", statsJson(m->entry_error)},
+                         {"exit_mm", statsJson(m->exit_error)},
+                         {"angle_deg", statsJson(m->angle_error)}});
+        }
+        j["budget"] = b;
+    }
+    std::vector<Trial> trials;
+    for (const auto& t : r.trials) {
+        Trial trial;
+        trial.label = "trial " + std::to_string(t.index + 1);
+        trial.plan.entry_mm = t.planned_entry;
+        trial.plan.apex_mm = t.planned_apex;
+        trial.actual_entry_mm = t.actual_entry;
+        trial.actual_apex_mm = t.actual_apex;
+        trials.push_back(std::move(trial));
+    }
+    // The experiment's own fields replace the reporter's of the same name; the reporter adds its
+    // "reference" and "plots".
+    config::Json overrides = {{"title", "Trident simulated phantom experiment"},
+                              {"parameters", toJson(r.config)},
+                              {"json", j},
+                              {"sections", htmlSections(r, budget)}};
+    if (!plots.empty()) overrides["plots"] = plots;
+    std::filesystem::create_directories(out);
+    roles.reporter(overrides.dump())->report(trials, out);
+    std::ifstream in(out / "report.json");
+    auto written = config::Json::parse(in, nullptr, false);
+    if (written.is_discarded() || !written.is_object())
+        throw Error((out / "report.json").string() + ": the site's reporter wrote no JSON report");
+    return written;
 }
 
 }  // namespace trident::experiment

@@ -74,7 +74,12 @@ struct AxisDrillOutcome {
 };
 
 struct RegistrationState {
-    std::vector<std::optional<Eigen::Vector3d>> touched_mm;  // per fiducial: tip in the reference frame
+    // The image points touched: the tube's fiducials found in the image, then the landmarks added by hand
+    // (a cusp, a bead; image frame). Trace methods use them as the coarse start.
+    std::vector<Eigen::Vector3d> points_mm;
+    std::size_t landmarks = 0;                               // how many of points_mm were added by hand (the last)
+    std::vector<std::optional<Eigen::Vector3d>> touched_mm;  // per point: tip in the reference frame
+    std::vector<Eigen::Vector3d> trace_mm;                   // trace methods: the teeth traced, reference frame
     std::string method;                                      // the registration plugin that made `result`
     std::optional<RegistrationResult> result;                // an accepted fit within the site's limits, else none
     std::vector<double> fre_mm;                              // per fiducial (NaN: not touched or not used)
@@ -139,13 +144,23 @@ public:
     const std::optional<instrument_calibration::PivotResult>& pivot() const { return pivot_; }
 
     // Step 4: register. `instrument_in_reference` are recorded instrument -> reference poses; their tip
-    // (mean) is the touched point of fiducial k. Redoing a point replaces it.
+    // (mean) is the touched point of image point k (registration().points_mm). Redoing a point replaces it.
     // Each fiducial is touched in the table's order (the pairing is as given); a fit beyond the limits
     // leaves no registration, the refusal and the fiducials to re-touch in registration().
-    // The registration method is one of the site's point methods (registrationMethods(); default: the first).
+    // The registration method is one of the site's methods (registrationMethods(); default: the first): a
+    // point method fits the touched points; a trace method (input kind "trace") matches the trace to the
+    // image's teeth from the coarse start of at least 3 touched points.
     std::vector<std::string> registrationMethods() const;
     void setRegistrationMethod(const std::string& plugin);
     const std::string& registrationMethod() const { return method_; }
+    std::string registrationInputKind() const;  // "points" or "trace": the current method's
+    // A landmark picked in the image (image frame, mm), appended to the points to touch; returns its index.
+    std::size_t addLandmark(const Eigen::Vector3d& image_mm);
+    // The trace: tip positions (reference frame) of recorded instrument -> reference poses, a point kept
+    // only once the tip has moved more than `spacing_mm` from the last one kept (a tip at rest adds one point).
+    std::vector<Eigen::Vector3d> traceTips(const std::vector<Eigen::Isometry3d>& instrument_in_reference,
+                                           double spacing_mm = 0.2) const;
+    void setTrace(std::vector<Eigen::Vector3d> trace_in_reference_mm);  // replaces the trace, refits
     void setRegistrationLimits(const RegistrationLimits& limits);
     const RegistrationLimits& registrationLimits() const { return registration_limits_; }
     void touchFiducial(std::size_t k, const std::vector<Eigen::Isometry3d>& instrument_in_reference);

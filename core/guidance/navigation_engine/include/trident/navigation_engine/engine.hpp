@@ -53,6 +53,9 @@ struct EngineOptions {
     std::chrono::microseconds min_publish_interval{2000};
     // Sink status lines, camera statistics and recording statistics are refreshed at most this often.
     std::chrono::milliseconds status_interval{200};
+    // stop() waits this long for a tracker call in progress (nextFrame, stop) to return; a plugin that does not
+    // is left behind on its own thread (still loaded, never touched again) and the engine stops without it.
+    std::chrono::milliseconds stop_timeout{1000};
 
     static EngineOptions forSite(const kernel::SiteConfig& site);
 };
@@ -137,7 +140,9 @@ public:
     // open across restarts. Calling it while running restarts the tracker (a reconnect). A tracker that
     // cannot be opened or started leaves the engine stopped, the reason in the result and the snapshot.
     StartResult start();
-    // Stops the loop and the tracker (the sinks stay open for a later start()).
+    // Stops the loop and the tracker (the sinks stay open for a later start()). Returns within stop_timeout
+    // even when the tracker never returns from nextFrame or stop: its thread is then left behind, with the
+    // alarm and tracker_error `tracker did not return from <call> within N ms of stop; it was left behind`.
     void stop();
     // stop(), then stops every sink (a PLUS recorder finishes its file). The navigation stays set.
     void shutdown();
@@ -163,7 +168,8 @@ public:
 private:
     struct Navigation;
     struct Sink;
-    void run(std::shared_ptr<TrackerDevice> tracker);
+    struct Loop;
+    void run(const std::shared_ptr<Loop>& loop, std::shared_ptr<TrackerDevice> tracker);
     void onFrame(const TrackingFrame& frame);
     // Sink status lines, recording statistics and (with a tracker) camera statistics; false when the
     // tracker threw.
@@ -172,12 +178,14 @@ private:
     void alarm(const std::string& source, const std::string& message);
     template <typename Call>
     bool guardedTracker(const char* what, Call&& call);
+    bool trackerFailed(const char* what, const std::string& error);
     void feedSinks(const TrackingFrame& frame);
     void dropSink(Sink& sink, const std::string& error);
 
     kernel::Session& session_;
     EngineOptions options_;
     std::thread thread_;
+    std::shared_ptr<Loop> loop_;  // shared with the loop's thread, which may outlive the engine (stop_timeout)
     std::atomic<bool> stop_{false};
 
     // Owned by the engine thread while it runs (by the caller of start() / stop() otherwise).

@@ -99,14 +99,20 @@ void writeFigures(const ReportPlots& plots, const std::filesystem::path& out_dir
 // Writes out_dir/report.json ({"trials": [...], "summary": {...}, "parameters": ..., "reference": [...]}),
 // out_dir/report.csv (one row per trial, then mean / std / population_std / max rows) and
 // out_dir/report.html (and the PNG figures of `plots`, by their file names); creates out_dir. `extend`
-// may add sections to the HTML before it is written.
+// (or `extras`) may add sections to the HTML before it is written.
 // Throws trident::ConfigError for an empty trial list, trident::Error if a file cannot be written.
 void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
                  const nlohmann::json& parameters = {});
 void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
                  const nlohmann::json& parameters, const std::function<void(HtmlReport&)>& extend);
+// What a caller adds to a report: the page title, top-level fields of report.json (each replaces the
+// report's own field of that name) and sections of report.html after the plots.
+struct ReportExtras {
+    std::string title = "Trident deviation report";
+    nlohmann::json json = nlohmann::json::object();
+    std::function<void(HtmlReport&)> extend;
+};
 void writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
-                 const nlohmann::json& parameters, const std::function<void(HtmlReport&)>& extend,
-                 const ReportPlots& plots);
+                 const nlohmann::json& parameters, const ReportExtras& extras, const ReportPlots& plots = {});
 
 }  // namespace trident::deviation

@@ -54,6 +54,9 @@ public:
     std::vector<std::string> registrationMethods() const;
     // The method used unless one is asked for: the site's first, else fiducial_registration.
     std::string defaultRegistrationMethod() const;
+    // The first method the site offers whose input kind (RegistrationMethod::inputKind) is `kind` ("points",
+    // "trace"); a ConfigError naming `what` and each method offered with its kind when there is none.
+    std::string registrationMethodFor(const std::string& kind, const std::string& what) const;
     // A method by plugin name ("": the default); a name the site does not offer is refused.
     std::shared_ptr<RegistrationMethod> registration(const std::string& plugin = "",
                                                      const std::string& overrides = "{}") const;

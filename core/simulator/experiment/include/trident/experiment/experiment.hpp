@@ -19,7 +19,6 @@
 
 #include "trident/camera/simulated_rig.hpp"
 #include "trident/config/json_reader.hpp"
-#include "trident/deviation/report.hpp"
 
 namespace trident::kernel {
 class PatientRoles;
@@ -161,11 +160,13 @@ struct BudgetLine {
 std::vector<BudgetLine> runBudget(const ExperimentConfig& config, const Progress& progress = {},
                                   const std::filesystem::path& log_dir = {}, const kernel::PatientRoles* roles = nullptr);
 config::Json toJson(const ExperimentResult& r);
-// The trials as deviation records (plan and actual axis in the image frame), for the report's plots.
-std::vector<deviation::TrialRecord> trialRecords(const ExperimentResult& r);
-// `plots` are the report's figures (default: the built-in SVG ones); the page and report.json's
-// "plots" say which renderer drew them.
-void writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budget, const std::filesystem::path& out,
-                 const deviation::ReportPlots& plots = {});
+// Writes report.json, report.csv and report.html into `out` through the site's reporter plugin: the trials'
+// plans and drilled axes, the experiment's fields of report.json (toJson, and "budget" when one was run) and
+// its HTML sections (the paper's Table 2, the budget, the steps, the measurement); `plots` sets the reporter's
+// renderer ("auto", "vtk" or "svg"; empty: the site's setting). Returns report.json as written (its "plots"
+// say which renderer drew).
+config::Json writeReport(const ExperimentResult& r, const std::vector<BudgetLine>& budget,
+                         const std::filesystem::path& out, const kernel::PatientRoles& roles,
+                         const std::string& plots = "");
 
 }  // namespace trident::experiment
