@@ -10,7 +10,7 @@ if(NOT TARGET trident_gui_model)
 endif()
 
 trident_add_test(gui_model_test LABEL unit SOURCES model_test.cpp LIBS trident_gui_model)
-add_dependencies(gui_model_test simulated_tracker fiducial_registration trace_registration instrument_file dicom_cbct_loader)
+add_dependencies(gui_model_test simulated_tracker fiducial_registration trace_registration instrument_file dicom_cbct_loader postop_evaluation)
 
 if(NOT TARGET trident_gui_widgets)
     return()

@@ -435,6 +435,17 @@ TEST(GuiApp, WalkEveryWorkflowStepWithTheSimulatedOperator) {
     const QPointF on_screen = w->view3d()->project(drawn->first);
     EXPECT_TRUE(QRectF(0, 0, w->view3d()->width(), w->view3d()->height()).contains(on_screen));
     shot(*w, "06_verify");
+    // The same measured in a post-operative CBCT of the drilled jaw, through the site's post-op evaluator.
+    const auto postop = test::writePostopScan(work("postop-scan") / "dicom", w->qa()->lastDrill()->entry_mm,
+                                              w->qa()->lastDrill()->apex_mm, plan.implant.diameter_mm);
+    child<QLineEdit>(*w, "postopFolder")->setText(QString::fromStdString(postop.string()));
+    click(*w, "evaluatePostopButton");
+    ASSERT_FALSE(model->verification()->postop_dir.empty()) << w->lastMessage().toStdString();
+    EXPECT_NEAR(model->verification()->deviation.entry_mm, truth.entry_mm, 0.15);
+    EXPECT_NEAR(model->verification()->deviation.angle_deg, truth.angle_deg, 0.5);
+    EXPECT_EQ(report->item(report->rowCount() - 1, 0)->text().toStdString(), "Measured in");
+    EXPECT_FALSE(child<QLabel>(*w, "postopFigure")->pixmap(Qt::ReturnByValue).isNull());
+    shot(*w, "06b_verify_postop");
     click(*w, "acceptVerifyButton");
     EXPECT_TRUE(model->workflow().done(Step::VERIFY));
 

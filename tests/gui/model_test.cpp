@@ -30,6 +30,7 @@ namespace fs = std::filesystem;
 namespace {
 
 using test::phantomDir;
+using test::writePostopScan;
 using test::qaSite;
 
 fs::path workDir(const std::string& name) {
@@ -400,7 +401,20 @@ TEST(CaseModel, TheWholeCaseMatchesTheSimulatedTruthAndReopens) {
         EXPECT_NEAR(v.deviation.entry_mm, expected.entry_mm, 0.35);
         EXPECT_NEAR(v.deviation.exit_mm, expected.exit_mm, 0.45);
         EXPECT_NEAR(v.deviation.angle_deg, expected.angle_deg, 0.6);
+        // 6b. As clinics measure it: a post-op CBCT of the jaw with the implant along the drilled path, through
+        // the site's post-op evaluator (its accuracy on held-out pairs: 0.15 mm, 0.5 deg; docs/evaluation.md).
+        const auto postop = writePostopScan(workDir("postop-scan") / "dicom", truth.entry_mm, truth.apex_mm, plan.implant.diameter_mm);
+        const auto& m = model.verifyFromPostop(postop);
+        EXPECT_NEAR(m.deviation.entry_mm, expected.entry_mm, 0.15);
+        EXPECT_NEAR(m.deviation.exit_mm, expected.exit_mm, 0.15);
+        EXPECT_NEAR(m.deviation.angle_deg, expected.angle_deg, 0.5);
+        EXPECT_EQ(m.postop_dir, fs::absolute(postop));
+        ASSERT_FALSE(m.figures.empty());
+        EXPECT_TRUE(fs::exists(m.figures.front())) << m.figures.front();
+        EXPECT_THROW(model.verifyFromPostop(case_dir / "no-such-scan"), ConfigError);
+        EXPECT_EQ(model.verification()->postop_dir, fs::absolute(postop)) << "a failed evaluation keeps the last";
         model.completeVerify();
+        EXPECT_EQ(model.workflow().result(navigation::Step::VERIFY).at("measured").at("source"), "post-op CBCT");
         for (auto step : navigation::kAllSteps) EXPECT_TRUE(model.workflow().done(step)) << navigation::toString(step);
     }
     // Reopened: every step restored from the case folder.

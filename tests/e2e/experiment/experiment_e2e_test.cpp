@@ -57,10 +57,11 @@ TEST(Experiment, CliWritesTheReportAndReplayableLogs) {
     for (const auto& t : j["trials"]) {
         for (const char* k : {"entry_mm", "exit_mm", "angle_deg", "depth_mm"}) ASSERT_TRUE(t[k].is_number()) << k;
         // Guided drilling lands near the plan. This configuration, 10 trials (trident simulate experiment
-        // --config with these keys and "trials": 10): entry 0.180 +- 0.108 mm (worst 0.41), angle
-        // 0.61 +- 0.37 deg (worst 1.23). Each trial within mean + 4 sigma.
+        // --config with these keys and "trials": 10; the templates as built and the drill bending on):
+        // entry 0.233 +- 0.093 mm (worst 0.34), angle 0.86 +- 0.57 deg (worst 1.90). Each trial within
+        // mean + 4 sigma.
         EXPECT_LT(t["entry_mm"].get<double>(), 0.61);
-        EXPECT_LT(t["angle_deg"].get<double>(), 2.1);
+        EXPECT_LT(t["angle_deg"].get<double>(), 3.15);
         EXPECT_GT(t["blocked_frames"].get<int>(), 0);
         EXPECT_GT(t["degraded_frames"].get<int>(), 0);  // a blocked camera is reported, never hidden
     }
@@ -101,6 +102,8 @@ static ExperimentConfig isolated() {
     c.hole_measurement_sigma_mm = 0.0;
     c.head_motion_mm = 0.0;
     c.head_motion_deg = 0.0;
+    c.template_as_built_mm = 0.0;
+    c.drill_bending_mm = 0.0;
     return c;
 }
 

@@ -78,12 +78,13 @@ double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 RefusalReason refusalOf(const Volume& pre, const Volume& post, const ImplantPlan& p, const EvaluationOptions& o) {
     try {
-        evaluate(pre, post, p, o);
+        const Evaluation e = evaluate(pre, post, p, o);
+        ADD_FAILURE() << "expected a refusal; accepted with metric " << e.registration.metric << ", last level motion "
+                      << e.registration.quality.last_level_motion_mm << " mm, restarts " << e.registration.quality.restarts;
     } catch (const EvaluationRefused& e) {
         std::printf("refused (%s): %s\n", std::string(toString(e.reason())).c_str(), e.what());
         return e.reason();
     }
-    ADD_FAILURE() << "expected a refusal";
     return RefusalReason::INVALID_INPUT;
 }
 

@@ -492,9 +492,37 @@ const VerifyState& CaseModel::verify() {
     return *verify_;
 }
 
+const VerifyState& CaseModel::verifyFromPostop(const std::filesystem::path& dicom_dir) {
+    if (!plan_ || !image_) throw navigation::WorkflowRefused("verify", "no plan");
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dicom_dir, ec)) throw ConfigError(dicom_dir.string(), "no such folder");
+    const Volume postop = roles_->volumeSource()->load(dicom_dir);
+    const auto figures_dir = folder() / "postop";
+    std::filesystem::create_directories(figures_dir);
+    const auto e = roles_->postopEvaluator()->evaluate(*image_->volume, postop, *plan_, figures_dir);
+    if (!e.accepted) throw ConfigError(dicom_dir.string(), "post-operative evaluation refused: " + e.message);
+    VerifyState v;
+    v.actual_entry_mm = e.actual_entry_mm;
+    v.actual_apex_mm = e.actual_apex_mm;
+    v.deviation = deviation::computeDeviation(plan_->entry_mm, plan_->apex_mm, e.actual_entry_mm, e.actual_apex_mm);
+    v.postop_dir = std::filesystem::absolute(dicom_dir);
+    v.evaluation_json = e.report_json;
+    const auto report = config::parseJson(e.report_json, "post-operative evaluation report");
+    for (const auto& f : report.value("figures", config::Json::array())) {
+        if (f.is_string()) v.figures.push_back(figures_dir / f.get<std::string>());
+    }
+    verify_ = std::move(v);
+    return *verify_;
+}
+
 void CaseModel::completeVerify() {
     if (!verify_) verify();
     const auto& d = verify_->deviation;
+    config::Json source = {{"source", verify_->postop_dir.empty() ? "navigated drill path" : "post-op CBCT"}};
+    if (!verify_->postop_dir.empty()) {
+        source["postop_dir"] = verify_->postop_dir.string();
+        source["evaluation"] = config::parseJson(verify_->evaluation_json, "post-operative evaluation report");
+    }
     workflow_.complete(Step::VERIFY, {{"points", verify_->points},
                                       {"actual_entry_mm", vec(verify_->actual_entry_mm)},
                                       {"actual_apex_mm", vec(verify_->actual_apex_mm)},
@@ -504,7 +532,8 @@ void CaseModel::completeVerify() {
                                       {"angle_deg", d.angle_deg},
                                       {"depth_mm", d.depth_mm},
                                       {"lateral_entry_mm", d.lateral_entry_mm},
-                                      {"lateral_exit_mm", d.lateral_exit_mm}});
+                                      {"lateral_exit_mm", d.lateral_exit_mm},
+                                      {"measured", source}});
 }
 
 std::vector<std::string> CaseModel::restore() {
@@ -563,7 +592,14 @@ std::vector<std::string> CaseModel::restore() {
         drilled_path_.clear();
         for (const auto& p : j.at("drilled_path_mm")) drilled_path_.push_back(vecOf(p));
     });
-    attempt(Step::VERIFY, [&](const config::Json&) { verify(); });
+    attempt(Step::VERIFY, [&](const config::Json& j) {
+        const auto measured = j.value("measured", config::Json::object());
+        if (measured.contains("postop_dir")) {
+            verifyFromPostop(measured.at("postop_dir").get<std::string>());
+        } else {
+            verify();
+        }
+    });
     return problems;
 }
 

@@ -50,7 +50,9 @@ nlohmann::json toJson(const Evaluation& e) {
             {"converged", r.quality.converged},
             {"stop_condition", r.quality.stop_condition},
             {"level_metrics", r.quality.level_metrics},
-            {"level_iterations", r.quality.level_iterations}}}}},
+            {"level_iterations", r.quality.level_iterations},
+            {"restarts", r.quality.restarts},
+            {"restart_disagreement_mm", r.quality.restart_disagreement_mm}}}}},
         {"implant", {{"voxels", e.implant.voxels}, {"fit_rms_mm", e.implant.fit_rms_mm}}},
     };
 }

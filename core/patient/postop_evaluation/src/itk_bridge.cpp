@@ -111,6 +111,7 @@ struct Context {
     Optimizer* opt;
     Transform* t;
     unsigned levels;
+    const ItkSettings* settings;
 };
 
 // At the start of every level (the optimiser still holds the previous level's numbers).
@@ -122,6 +123,10 @@ void onLevel(itk::Object*, const itk::EventObject&, void* data) {
         c->out->level_iterations.push_back(static_cast<int>(c->opt->GetCurrentIteration()));
     }
     if (level + 1 == c->levels) c->out->last_level_start = toPlain(*c->t);
+    // The first step shrinks with the level's voxels: a full-resolution level that starts with the coarse
+    // level's step can leave the basin the coarse levels found.
+    const auto& s = *c->settings;
+    c->opt->SetLearningRate(s.learning_rate * s.shrink_factors[level] / s.shrink_factors.front());
 }
 
 }  // namespace
@@ -191,7 +196,7 @@ ItkOutcome registerItk(const PlainVolume& fixed, const PlainVolume& moving, cons
     registration->MetricSamplingReinitializeSeed(static_cast<int>(s.seed));
 
     ItkOutcome out;
-    Context ctx{&out, registration.GetPointer(), optimizer.GetPointer(), transform.GetPointer(), levels};
+    Context ctx{&out, registration.GetPointer(), optimizer.GetPointer(), transform.GetPointer(), levels, &s};
     auto observer = itk::CStyleCommand::New();
     observer->SetClientData(&ctx);
     observer->SetCallback(&onLevel);

@@ -148,23 +148,60 @@ RigidResult registerRigid(const Volume& preop, const Volume& postop, const Eigen
     settings.min_step = options.min_step_mm;
     settings.max_iterations = options.max_iterations;
     for (int d = 0; d < 3; ++d) settings.rotation_centre[d] = fov_centre[d];
-    const detail::ItkOutcome run = detail::registerItk(fixed_plain, moving_plain, toPlain(initial), settings);
-    if (!run.error.empty()) {
-        refuse(RefusalReason::SMALL_OVERLAP, "The registration stopped because too few sample points of the post-op scan "
-                                             "map into the pre-op scan (" + run.error + ").");
+
+    // One multi-resolution run from `start_at`: the transform, its quality, and where its last level began.
+    struct Run {
+        Eigen::Isometry3d transform, last_level_start;
+        detail::ItkOutcome outcome;
+        double last_level_motion_mm = 0.0;
+    };
+    const auto register_from = [&](const Eigen::Isometry3d& start_at, std::uint32_t seed) {
+        detail::ItkSettings s = settings;
+        s.seed = seed;
+        Run r;
+        r.outcome = detail::registerItk(fixed_plain, moving_plain, toPlain(start_at), s);
+        if (!r.outcome.error.empty()) {
+            refuse(RefusalReason::SMALL_OVERLAP, "The registration stopped because too few sample points of the post-op "
+                                                 "scan map into the pre-op scan (" + r.outcome.error + ").");
+        }
+        r.transform = toEigen(r.outcome.transform);
+        r.last_level_start = toEigen(r.outcome.last_level_start);
+        for (const auto& p : box) {
+            r.last_level_motion_mm = std::max(r.last_level_motion_mm, (r.transform * p - r.last_level_start * p).norm());
+        }
+        return r;
+    };
+    const auto distance = [&](const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+        double d = 0.0;
+        for (const auto& p : box) d = std::max(d, (a * p - b * p).norm());
+        return d;
+    };
+    Run run = register_from(initial, options.seed);
+    const double first_jump_mm = run.last_level_motion_mm;
+    if (run.last_level_motion_mm > options.max_last_level_motion_mm) {
+        // The coarse levels and the full resolution disagree: run again from each answer. Two runs that end
+        // in one place, neither jumping, are a trustworthy optimum; anything else stays a jump.
+        const Run from_coarse = register_from(run.last_level_start, options.seed + 1);
+        const Run from_fine = register_from(run.transform, options.seed + 2);
+        result.quality.restarts = 2;
+        result.quality.restart_disagreement_mm = distance(from_coarse.transform, from_fine.transform);
+        const bool agree = result.quality.restart_disagreement_mm <= options.max_last_level_motion_mm / 3.0;
+        const bool settled = std::max(from_coarse.last_level_motion_mm, from_fine.last_level_motion_mm) <=
+                             options.max_last_level_motion_mm;
+        if (agree && settled) {
+            run = from_coarse.outcome.metric <= from_fine.outcome.metric ? from_coarse : from_fine;
+        }
     }
 
-    const Eigen::Isometry3d m = toEigen(run.transform), start = toEigen(run.last_level_start);
+    const Eigen::Isometry3d& m = run.transform;
     result.postop_to_preop = RigidTransform(kPostopFrame, frames::kImage, m);
-    result.metric = run.metric;
-    result.quality.level_metrics = run.level_metrics;
-    result.quality.level_iterations = run.level_iterations;
-    for (const int n : run.level_iterations) result.iterations += n;
-    result.quality.stop_condition = run.stop_condition;
-    result.quality.converged = run.converged;
-    for (const auto& p : box) {
-        result.quality.last_level_motion_mm = std::max(result.quality.last_level_motion_mm, (m * p - start * p).norm());
-    }
+    result.metric = run.outcome.metric;
+    result.quality.level_metrics = run.outcome.level_metrics;
+    result.quality.level_iterations = run.outcome.level_iterations;
+    for (const int n : run.outcome.level_iterations) result.iterations += n;
+    result.quality.stop_condition = run.outcome.stop_condition;
+    result.quality.converged = run.outcome.converged;
+    result.quality.last_level_motion_mm = run.last_level_motion_mm;
     result.quality.overlap = overlap(postop, fixed_metal, moving, m);
 
     if (result.quality.overlap < options.min_overlap) {
@@ -174,14 +211,16 @@ RigidResult registerRigid(const Volume& preop, const Volume& postop, const Eigen
     }
     if (!result.quality.converged) {
         refuse(RefusalReason::NOT_CONVERGED, "The registration did not converge: its last level stopped after " +
-                                                 std::to_string(run.level_iterations.back()) + " iterations (" +
+                                                 std::to_string(run.outcome.level_iterations.back()) + " iterations (" +
                                                  result.quality.stop_condition + ").");
     }
     if (result.quality.last_level_motion_mm > options.max_last_level_motion_mm) {
-        refuse(RefusalReason::LEVEL_JUMP, "The registration jumped by " + detail::num(result.quality.last_level_motion_mm) +
-                                              " mm at its last, full-resolution level, more than the " +
-                                              detail::num(options.max_last_level_motion_mm) +
-                                              " mm a converged coarse level allows; the match is not trustworthy.");
+        refuse(RefusalReason::LEVEL_JUMP,
+               "The registration jumped by " + detail::num(first_jump_mm) + " mm at its last, full-resolution level, "
+               "more than the " + detail::num(options.max_last_level_motion_mm) +
+               " mm a converged coarse level allows, and two runs restarted from the coarse and the fine answer "
+               "ended " + detail::num(result.quality.restart_disagreement_mm) +
+               " mm apart; the match is not trustworthy.");
     }
     if (result.metric > options.max_metric) {
         refuse(RefusalReason::POOR_METRIC, "The registered scans match poorly: mutual information " +

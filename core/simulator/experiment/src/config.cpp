@@ -7,7 +7,7 @@ namespace trident::experiment {
 ExperimentConfig readConfig(const config::JsonReader& r) {
     r.expectObject({"trials", "seed", "read_noise_dn", "centroid_noise_scale", "camera_calibration_ideal",
                     "board_views", "instrument_calibration_ideal", "pivot_poses", "pivot_spread_deg",
-                    "short_drill_mm", "long_drill_mm", "mounted_drill_mm", "drill_length_tolerance_mm", "pivot_slip_mm",
+                    "short_drill_mm", "long_drill_mm", "mounted_drill_mm", "drill_length_tolerance_mm", "pivot_slip_mm", "template_as_built_mm", "drill_bending_mm",
                     "voxel_mm", "implant_id", "canal_trace_error_mm", "registration_ideal", "touch_error_mm",
                     "image_fle_scale", "cbct_blur_mm", "cbct_scatter_hu", "touch_frames", "operator_on",
                     "tremor_mm", "tremor_deg", "jitter_mm", "operator_gain", "approach_frames", "drill_frames",
@@ -34,6 +34,8 @@ ExperimentConfig readConfig(const config::JsonReader& r) {
     c.mounted_drill_mm = r.optionalNumber("mounted_drill_mm", c.mounted_drill_mm, 1, 100);
     c.drill_length_tolerance_mm = r.optionalNumber("drill_length_tolerance_mm", c.drill_length_tolerance_mm, 0.0, 2.0);
     c.pivot_slip_mm = r.optionalNumber("pivot_slip_mm", c.pivot_slip_mm, 0.0, 2.0);
+    c.template_as_built_mm = r.optionalNumber("template_as_built_mm", c.template_as_built_mm, 0.0, 1.0);
+    c.drill_bending_mm = r.optionalNumber("drill_bending_mm", c.drill_bending_mm, 0.0, 2.0);
     if (c.long_drill_mm <= c.short_drill_mm) r.fail("long_drill_mm", "must be longer than short_drill_mm");
     c.voxel_mm = r.optionalNumber("voxel_mm", c.voxel_mm, 0.1, 1.0);
     c.implant_id = r.optionalString("implant_id").value_or(c.implant_id);
@@ -109,6 +111,8 @@ config::Json toJson(const ExperimentConfig& c) {
             {"mounted_drill_mm", c.mounted_drill_mm},
             {"drill_length_tolerance_mm", c.drill_length_tolerance_mm},
             {"pivot_slip_mm", c.pivot_slip_mm},
+            {"template_as_built_mm", c.template_as_built_mm},
+            {"drill_bending_mm", c.drill_bending_mm},
             {"voxel_mm", c.voxel_mm},
             {"implant_id", c.implant_id},
             {"canal_trace_error_mm", c.canal_trace_error_mm},

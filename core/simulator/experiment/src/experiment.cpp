@@ -91,11 +91,35 @@ struct World {
     Isometry3d imageToWorld(double t_s) const { return referenceToWorld(t_s) * reference_to_image.inverse(); }
 };
 
+// A template as built: each LED off its designed position by `sigma` per axis (the same templates in every
+// trial of a run).
+ToolDefinition asBuilt(ToolDefinition tool, double sigma, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    for (auto& m : tool.markers) m += randomVector(rng, sigma);
+    return tool;
+}
+
+// The frame the tracker fits to a built template (its design fitted to the built LEDs), in the template's
+// true frame: the tracker reports the true pose times this.
+Isometry3d fittedFrame(const ToolDefinition& design, const ToolDefinition& built) {
+    Eigen::Matrix3Xd from(3, static_cast<Eigen::Index>(design.markers.size())), to(3, from.cols());
+    for (Eigen::Index i = 0; i < from.cols(); ++i) {
+        from.col(i) = design.markers[static_cast<std::size_t>(i)];
+        to.col(i) = built.markers[static_cast<std::size_t>(i)];
+    }
+    return Isometry3d(Eigen::umeyama(from, to, false));
+}
+
 class Bench {
 public:
+    // The scene holds the templates as built; the tracking pipeline knows their design.
     Bench(const ExperimentConfig& c, camera::CameraRig true_rig, camera::CameraRig tracking_rig)
         : sim_(std::move(true_rig), imageSettings(c)),
-          pipeline_(std::move(tracking_rig), {image_simulation::defaultHandpiece(), image_simulation::defaultReference()}, {}) {}
+          pipeline_(std::move(tracking_rig), {image_simulation::defaultHandpiece(), image_simulation::defaultReference()}, {}),
+          handpiece_(asBuilt(image_simulation::defaultHandpiece(), c.template_as_built_mm, c.seed * 31 + 1)),
+          reference_(asBuilt(image_simulation::defaultReference(), c.template_as_built_mm, c.seed * 31 + 2)),
+          handpiece_fit_(fittedFrame(image_simulation::defaultHandpiece(), handpiece_)),
+          reference_fit_(fittedFrame(image_simulation::defaultReference(), reference_)) {}
 
     static image_simulation::ImageSimulatorSettings imageSettings(const ExperimentConfig& c) {
         image_simulation::ImageSimulatorSettings s;
@@ -108,14 +132,18 @@ public:
     double time() const { return static_cast<double>(index_) / sim_.settings().rate_hz; }
     double rateHz() const { return sim_.settings().rate_hz; }
 
+    // The frames the tracker fits to the built templates, in their true frames (fittedFrame).
+    const Isometry3d& handpieceFit() const { return handpiece_fit_; }
+    const Isometry3d& referenceFit() const { return reference_fit_; }
+
     // The mounted drill's true tip, tool frame (the drill as made; trueMountedTip).
     Vector3d handpiece_tip = *image_simulation::defaultHandpiece().tip;
 
     // Renders the tools at their true poses and tracks them; `hp` or `ref` null = not in the scene.
     TrackingFrame track(const Isometry3d* hp, const Isometry3d* ref, const std::string& blocked = "") {
         std::vector<image_simulation::PlacedTool> placed;
-        if (hp) placed.push_back({image_simulation::defaultHandpiece(), *hp});
-        if (ref) placed.push_back({image_simulation::defaultReference(), *ref});
+        if (hp) placed.push_back({handpiece_, *hp});
+        if (ref) placed.push_back({reference_, *ref});
         image_simulation::Faults faults;
         if (!blocked.empty()) faults.blocked_cameras.insert(blocked);
         const auto rendered = sim_.render(placed, index_++, faults);
@@ -125,7 +153,9 @@ public:
 private:
     image_simulation::ImageSimulator sim_;
     tracking::TrinocularPipeline pipeline_;
+    ToolDefinition handpiece_, reference_;  // as built
     std::uint64_t index_ = 0;
+    Isometry3d handpiece_fit_, reference_fit_;  // fittedFrame of each
 };
 
 const ToolPose* tool(const TrackingFrame& f, const std::string& name) {
@@ -214,11 +244,13 @@ InstrumentModel calibrateInstrument(const ExperimentConfig& c, const DrillsAsMad
     const Vector3d axis = hp.axis->normalized();
     const Vector3d base = *hp.tip - c.mounted_drill_mm * axis;  // the chuck; drill tips lie along the axis
     const auto tipFor = [&](double length) { return Vector3d(base + length * axis); };
+    // The truth in the frame the tracker fits to the built template: what a perfect calibration gives.
+    const Isometry3d to_tracked = bench.handpieceFit().inverse();
     InstrumentModel truth;
     truth.name = "handpiece-simulated";
     truth.tool = hp.name;
-    truth.tip_mm = tipFor(made.mounted_mm);
-    truth.axis = axis;
+    truth.tip_mm = to_tracked * tipFor(made.mounted_mm);
+    truth.axis = (to_tracked.linear() * axis).normalized();
     truth.drill_model_to_tool = RigidTransform(frames::kDrillModel, hp.name);
     truth.drill_lengths_mm = {made.short_mm, made.long_mm};
     if (c.instrument_calibration_ideal) {
@@ -255,7 +287,7 @@ InstrumentModel calibrateInstrument(const ExperimentConfig& c, const DrillsAsMad
                           {"poses_tracked", measured.size()},
                           {"rms_mm", r.rms_mm},
                           {"rejected", r.samples_rejected},
-                          {"tip_error_mm", (r.tip_offset_mm - ps.tip_mm).norm()}});
+                          {"tip_error_mm", (r.tip_offset_mm - to_tracked * ps.tip_mm).norm()}});
         results.push_back(r);
     }
     const auto axis_cal = ic::calibrateAxis(results[0], c.short_drill_mm, results[1], c.long_drill_mm);
@@ -265,7 +297,7 @@ InstrumentModel calibrateInstrument(const ExperimentConfig& c, const DrillsAsMad
         {"drills", drills},
         {"mounted_length_as_made_mm", made.mounted_mm},
         {"tip_error_mm", (model.tip_mm - truth.tip_mm).norm()},
-        {"axis_error_deg", std::acos(std::clamp(model.axis.normalized().dot(axis), -1.0, 1.0)) / kDeg},
+        {"axis_error_deg", std::acos(std::clamp(model.axis.normalized().dot(truth.axis), -1.0, 1.0)) / kDeg},
         {"length_mismatch_mm", axis_cal.length_mismatch_mm}};
     return model;
 }
@@ -335,7 +367,8 @@ TrialRegistration registerByFiducials(const ExperimentConfig& c, Bench& bench, c
 // touched through the tracker bench like the fiducials. The trace itself (hundreds of points, one frame
 // each) is not rendered: each point of the held-out generator (phantom::simulateTrace: the tip on the
 // analytic crowns with trace_noise_mm, in the true reference frame) is measured through the calibrated
-// instrument (the true handpiece pose that puts the true tip there, the calibrated tip read off it), plus
+// instrument (the true handpiece pose that puts the true tip there, as the tracker would report it for the
+// built template, the calibrated tip read off it), plus
 // Gaussian noise of the per-frame tip noise measured on the landmark touches.
 TrialRegistration registerByTrace(const ExperimentConfig& c, Bench& bench, const World& world,
                                   const InstrumentModel& instrument, const phantom::Phantom& ph,
@@ -377,7 +410,8 @@ TrialRegistration registerByTrace(const ExperimentConfig& c, Bench& bench, const
         const Isometry3d hp = handpieceFacing(hp_def.axis->normalized(),
                                               (Vector3d(0, 0.3, 1) + 0.2 * Vector3d(u(rng), u(rng), 0)).normalized(),
                                               bench.handpiece_tip, ref * p);
-        const Vector3d read = ref.inverse() * hp * instrument.tip_mm;
+        // As the tracker reads it: both poses in the frames it fits to the built templates.
+        const Vector3d read = (ref * bench.referenceFit()).inverse() * (hp * bench.handpieceFit()) * instrument.tip_mm;
         in.trace.push_back({frames::kReference, read + randomVector(rng, tracker_noise)});
     }
     in.volume = &ph.volume;
@@ -663,6 +697,13 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
         const int max_frames = c.approach_frames + 2 * c.drill_frames;
         std::uniform_real_distribution<double> u01(0.0, 1.0);
         Isometry3d last_image_to_world = world.imageToWorld(bench.time());
+        // The drill's bending: a full-depth deflection across the axis (tool frame), in proportion to the depth.
+        const Vector3d bend_dir = [&] {
+            const Vector3d r = randomVector(rng, 1.0);
+            const Vector3d across = r - r.dot(true_axis) * true_axis;
+            return across.norm() > 1e-9 ? Vector3d(across.normalized()) : Vector3d(true_axis.unitOrthogonal());
+        }();
+        const double bend_full_mm = std::abs(std::normal_distribution<double>(0.0, 1.0)(rng)) * c.drill_bending_mm;
         // The operator acts on what the screen shows, which is `lag` frames older than the frame just taken.
         const auto lag = static_cast<std::size_t>(std::lround(c.guidance_latency_ms / 1000.0 * bench.rateHz()));
         std::deque<std::pair<navigation::NavigationFrame, TrackingFrame>> screen;
@@ -682,7 +723,10 @@ ExperimentResult runExperiment(const ExperimentConfig& c, const Progress& progre
             out.blocked_frames += blocked;
             if (nf.state == navigation::GuidanceState::DEGRADED) ++out.degraded_frames;
             if (nf.state == navigation::GuidanceState::INVALID) ++out.invalid_frames;
-            if (drilling) hole.push_back(world.imageToWorld(t).inverse() * tipWorld(hp, true_tip));
+            if (drilling) {
+                const Vector3d bent_tip = true_tip + bend_full_mm * std::min(1.0, commanded / length) * bend_dir;
+                hole.push_back(world.imageToWorld(t).inverse() * tipWorld(hp, bent_tip));
+            }
             screen.emplace_back(nf, frame);
             std::optional<std::pair<navigation::NavigationFrame, TrackingFrame>> shown;
             if (screen.size() > lag) {
@@ -785,6 +829,8 @@ std::vector<BudgetLine> runBudget(const ExperimentConfig& c, const Progress& pro
     without("tracking noise off", [](ExperimentConfig& v) { v.centroid_noise_scale = 0.0; });
     without("operator off", [](ExperimentConfig& v) { v.operator_on = false; });
     without("guidance latency off", [](ExperimentConfig& v) { v.guidance_latency_ms = 0.0; });
+    without("templates as designed", [](ExperimentConfig& v) { v.template_as_built_mm = 0.0; });
+    without("drill straight", [](ExperimentConfig& v) { v.drill_bending_mm = 0.0; });
     std::vector<BudgetLine> out;
     for (std::size_t i = 1; i < lines.size(); ++i) lines[i].second.measure = "true_path";
     for (const auto& [name, config] : lines) {

@@ -90,10 +90,15 @@ struct RegistrationState {
 };
 
 struct VerifyState {
-    std::size_t points = 0;
+    std::size_t points = 0;  // the drilled path's (0 when measured from a post-op CBCT)
     Eigen::Vector3d actual_entry_mm = Eigen::Vector3d::Zero(), actual_apex_mm = Eigen::Vector3d::Zero();
     deviation::Deviation deviation;
     double line_rms_mm = 0.0;
+    // From a post-operative CBCT (verifyFromPostop): its folder, the evaluator's report (JSON text) and the
+    // pictures it wrote (fused slices along and across the implant, the registration's checkerboard).
+    std::filesystem::path postop_dir;
+    std::string evaluation_json;
+    std::vector<std::filesystem::path> figures;
 };
 
 class CaseModel {
@@ -188,6 +193,10 @@ public:
 
     // Step 6: verify (the drilled path fitted and compared with the plan).
     const VerifyState& verify();
+    // Or, as clinics measure it: the implant in a post-operative CBCT (the site's volume source loads it, its
+    // post-op evaluator registers it to the case's image and finds the implant), against the plan. A refused
+    // evaluation throws ConfigError with the evaluator's reason and keeps the previous verification.
+    const VerifyState& verifyFromPostop(const std::filesystem::path& dicom_dir);
     void completeVerify();
     const std::optional<VerifyState>& verification() const { return verify_; }
 

@@ -19,8 +19,13 @@
 //   voxels at or above metal_hu, dilated by metal_margin_mm, are excluded in both images (the
 //   implant and the drilled bed are what differs between the scans).
 // - Optimiser: RegularStepGradientDescentOptimizerv4, scales from the physical shift of each
-//   parameter, so the step is in mm at the field of view; learning_rate_mm, relaxation 0.5, down to
-//   min_step_mm, at most max_iterations per level.
+//   parameter, so the step is in mm at the field of view; the first step is learning_rate_mm at the
+//   coarsest level and shrinks with the level's shrink factor (2, 1, 0.5 mm by default: a full-resolution
+//   level that started with the coarse step could leave the coarse levels' basin), relaxation 0.5, down
+//   to min_step_mm, at most max_iterations per level.
+// - A jump at the last level (max_last_level_motion_mm) is run again from the coarse and from the fine
+//   answer with other sampling seeds; the result stands only when both end within a third of that limit
+//   and neither jumps (RigidQuality::restarts), else it is refused.
 // - Multi-resolution: shrink factors and Gaussian smoothing sigmas (mm) per level, default 4/2/1
 //   and 1.0/0.5/0.
 //
@@ -61,7 +66,9 @@ struct RigidOptions {
     int max_iterations = 200;         // per level
     // Limits (refusals).
     double min_overlap = 0.5;
-    double max_metric = -0.35;
+    // The same jaw registers at -0.74 .. -0.77 (0.4 mm post-op voxels, 30 HU noise, streaks); another
+    // patient's (the anatomy 1.25x) at -0.47.
+    double max_metric = -0.6;
     double max_last_level_motion_mm = 1.5;
     // Replaces the moments initialisation (frames "postop_image" -> "image").
     std::optional<RigidTransform> initial_postop_to_preop;
@@ -75,6 +82,10 @@ struct RigidQuality {
     std::string stop_condition;           // the optimiser's own words for the last level
     std::vector<double> level_metrics;    // final metric of each level
     std::vector<int> level_iterations;
+    // After a jump at the last level, the registration is run again from the coarse levels' result and from
+    // the jumped one (another sampling seed); it is kept only when both runs agree and neither jumps.
+    int restarts = 0;
+    double restart_disagreement_mm = 0.0;  // largest distance at the field of view's corners between the two
 };
 
 struct RigidResult {

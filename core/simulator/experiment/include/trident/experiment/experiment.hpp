@@ -42,6 +42,9 @@ struct ExperimentConfig {
     double short_drill_mm = 20.0, long_drill_mm = 32.0, mounted_drill_mm = 26.0;  // nominal lengths
     double drill_length_tolerance_mm = 0.05;  // sigma of each drill's true length about its nominal one
     double pivot_slip_mm = 0.05;              // sigma (per axis) of the ball's slip in the divot, per pivot pose
+    // The templates as built: each LED of the handpiece and reference templates sits this far (sigma, per
+    // axis) from its designed position; the tracker knows only the design.
+    double template_as_built_mm = 0.05;
     // Step 3: phantom and plan.
     double voxel_mm = 0.2;
     std::string implant_id = "GBL-3.3x8";  // the longest line that keeps the 2 mm nerve margin at the phantom's 46
@@ -68,6 +71,10 @@ struct ExperimentConfig {
     double jitter_mm = 0.03;               // drill jitter, per axis and frame
     double operator_gain = 0.5;            // fraction of the displayed error corrected per frame
     double in_bone_tremor_scale = 0.3;     // lateral tremor reaching the tip once the drill runs in its own hole
+    // The drill bends under the operator's lateral load: its tip deflects across its axis by up to this much
+    // (sigma of the full-depth deflection, per trial), growing with the depth drilled; navigation sees the
+    // straight drill.
+    double drill_bending_mm = 0.05;
     int approach_frames = 30;
     int drill_frames = 60;
     double head_motion_mm = 1.0, head_motion_deg = 0.5;  // slow sinusoidal head movement amplitude
