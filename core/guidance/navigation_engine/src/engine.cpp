@@ -12,6 +12,7 @@ namespace {
 
 constexpr std::size_t kMaxAlarms = 50;
 constexpr const char* kNonStandard = "a non-standard exception";
+constexpr const char* kNextFrame = "nextFrame";
 
 double msBetween(SteadyClock::time_point a, SteadyClock::time_point b) {
     return std::chrono::duration<double, std::milli>(b - a).count();
@@ -203,17 +204,21 @@ void NavigationEngine::stop() {
     stop_ = true;
     if (!thread_.joinable()) return;
     std::unique_lock lock(loop_->mutex);
-    if (loop_->finished_cv.wait_for(lock, options_.stop_timeout, [&] { return loop_->finished; })) {
+    const auto finished = [&] { return loop_->finished; };
+    // A frame is due within frame_timeout: a nextFrame that has not returned by stop_timeout never will. The
+    // device's own stop and destructor (a recorder finishing its files) are waited for, however long.
+    const bool stuck = !loop_->finished_cv.wait_for(lock, options_.stop_timeout, finished) && loop_->in_call == kNextFrame;
+    if (!stuck) {
+        loop_->finished_cv.wait(lock, finished);
         lock.unlock();
         thread_.join();
     } else {
         // The tracker is inside a call that does not return: its thread is left behind and never touches the
         // engine again (it stops and destroys the tracker if the call ever returns).
         loop_->left_behind = true;
-        const std::string call = loop_->in_call ? loop_->in_call : "its call";
         lock.unlock();
         thread_.detach();
-        tracker_error_ = "tracker did not return from " + call + " within " +
+        tracker_error_ = std::string("tracker did not return from ") + kNextFrame + " within " +
                          std::to_string(options_.stop_timeout.count()) + " ms of stop; it was left behind";
         tracker_failed_ = true;
         alarm(tracker_plugin_.empty() ? "tracker" : tracker_plugin_, tracker_error_);
@@ -251,7 +256,7 @@ void NavigationEngine::run(const std::shared_ptr<Loop>& loop, std::shared_ptr<Tr
     bool ok = true;
     while (ok && !stop_) {
         std::optional<TrackingFrame> frame;
-        const auto error = unlocked("nextFrame", [&] { frame = tracker->nextFrame(frame_timeout); });
+        const auto error = unlocked(kNextFrame, [&] { frame = tracker->nextFrame(frame_timeout); });
         if (loop->left_behind) break;
         ok = !error || trackerFailed("frame", *error);
         if (ok && frame) onFrame(*frame);

@@ -53,8 +53,9 @@ struct EngineOptions {
     std::chrono::microseconds min_publish_interval{2000};
     // Sink status lines, camera statistics and recording statistics are refreshed at most this often.
     std::chrono::milliseconds status_interval{200};
-    // stop() waits this long for a tracker call in progress (nextFrame, stop) to return; a plugin that does not
-    // is left behind on its own thread (still loaded, never touched again) and the engine stops without it.
+    // stop() waits this long for a nextFrame in progress to return; a tracker that does not is left behind on
+    // its own thread (still loaded, never touched again) and the engine stops without it. The tracker's own
+    // stop() and destructor (a recorder finishing its files) are waited for, however long they take.
     std::chrono::milliseconds stop_timeout{1000};
 
     static EngineOptions forSite(const kernel::SiteConfig& site);
@@ -141,8 +142,8 @@ public:
     // cannot be opened or started leaves the engine stopped, the reason in the result and the snapshot.
     StartResult start();
     // Stops the loop and the tracker (the sinks stay open for a later start()). Returns within stop_timeout
-    // even when the tracker never returns from nextFrame or stop: its thread is then left behind, with the
-    // alarm and tracker_error `tracker did not return from <call> within N ms of stop; it was left behind`.
+    // even when the tracker never returns from nextFrame: its thread is then left behind, with the alarm and
+    // tracker_error `tracker did not return from nextFrame within N ms of stop; it was left behind`.
     void stop();
     // stop(), then stops every sink (a PLUS recorder finishes its file). The navigation stays set.
     void shutdown();
