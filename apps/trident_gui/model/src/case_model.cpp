@@ -316,10 +316,16 @@ std::vector<std::string> CaseModel::registrationMethods() const {
     return methods;
 }
 
-std::string CaseModel::registrationInputKind() const { return roles_->registration(method_)->inputKind(); }
+RegistrationMethod& CaseModel::methodPlugin() const {
+    if (!method_plugin_) method_plugin_ = roles_->registration(method_);
+    return *method_plugin_;
+}
+
+std::string CaseModel::registrationInputKind() const { return methodPlugin().inputKind(); }
 
 void CaseModel::setRegistrationMethod(const std::string& plugin) {
-    roles_->registration(plugin);  // refuses a method the site does not offer, naming the site field
+    // Refuses a method the site does not offer, naming the site field.
+    method_plugin_ = roles_->registration(plugin);
     method_ = plugin;
     if (image_) recomputeRegistration();
 }
@@ -339,8 +345,8 @@ void CaseModel::recomputeRegistration() {
         moving.push_back(*registration_.touched_mm[k]);
         index.push_back(k);
     }
-    const auto method = roles_->registration(method_);
-    const bool trace = method->inputKind() == "trace";
+    auto& method = methodPlugin();
+    const bool trace = method.inputKind() == "trace";
     if (fixed.size() < 3 || (trace && registration_.trace_mm.empty())) return;
     std::vector<Eigen::Vector3d> targets;
     if (plan_) {
@@ -358,7 +364,7 @@ void CaseModel::recomputeRegistration() {
         for (const auto& p : registration_.trace_mm) input.trace.push_back({frames::kReference, p});
         input.volume = image_->volume.get();
     }
-    auto r = method->registerPoints(input);
+    auto r = method.registerPoints(input);
     for (std::size_t i = 0; i < index.size() && i < r.fre_mm.size(); ++i) registration_.fre_mm[index[i]] = r.fre_mm[i];
     registration_.method = method_;
     if (!r.accepted) {
@@ -580,6 +586,7 @@ std::vector<std::string> CaseModel::restore() {
                                                        "', which this site does not offer: register again");
             }
             method_ = plugin->get<std::string>();
+            method_plugin_.reset();
         }
         recomputeRegistration();
         if (!registration_.result) {

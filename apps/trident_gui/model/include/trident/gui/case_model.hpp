@@ -206,6 +206,9 @@ private:
     std::unique_ptr<kernel::Session> own_session_;  // when no roles were given
     const kernel::PatientRoles* roles_ = nullptr;
     std::string method_;
+    // The plugin of method_, made once per choice: a trace method keeps its enamel surface between fits.
+    RegistrationMethod& methodPlugin() const;
+    mutable std::shared_ptr<RegistrationMethod> method_plugin_;
     navigation::CaseWorkflow workflow_;
     std::vector<planning::ImplantLibraryEntry> library_;
     std::optional<ImageState> image_;
