@@ -8,6 +8,13 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# Unity builds (8 sources per translation unit): the heavy headers (CLI11, Eigen, OpenCV, ITK, VTK, Qt,
+# GoogleTest) are parsed once per batch instead of once per file; about half the cold build on 2 cores.
+# -DCMAKE_UNITY_BUILD=OFF builds file by file.
+if(NOT DEFINED CMAKE_UNITY_BUILD)
+    set(CMAKE_UNITY_BUILD ON)
+endif()
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
     set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})

@@ -3,6 +3,10 @@
 # Warnings as errors for our code (third-party headers come in as SYSTEM).
 function(trident_own_target target)
     target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+    # In a unity build a class in a source's anonymous namespace is "in a header" for GCC's check.
+    if(CMAKE_UNITY_BUILD)
+        target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-subobject-linkage>)
+    endif()
     get_target_property(type ${target} TYPE)
     if(type STREQUAL "SHARED_LIBRARY")
         set_target_properties(${target} PROPERTIES

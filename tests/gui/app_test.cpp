@@ -334,7 +334,9 @@ TEST(GuiApp, WalkEveryWorkflowStepWithTheSimulatedOperator) {
     for (int r = 0; r < 8; ++r) EXPECT_NE(table->item(r, 2)->text().toStdString(), "—") << r;
     EXPECT_TRUE(child<QLabel>(*w, "registrationQuality")->text().contains("FRE"));
     // The site's trace method: a landmark added to the table, the tip "traced" while it rests on the tube (too
-    // few points): refused with the reason; back to the fiducial method, its fit is back.
+    // few points): refused with the reason; then the QA hand traces four teeth live: registered, at the implant
+    // site within the trace method's worst case plus the calibrated tip's error (the pointer keeps one
+    // orientation, so that error shifts the whole trace); back to the fiducial method, its fit is back.
     auto* methods = child<QComboBox>(*w, "registrationMethod");
     ASSERT_GE(methods->findText("trace_registration"), 0);
     EXPECT_FALSE(child<QPushButton>(*w, "traceButton")->isEnabled());
@@ -357,6 +359,26 @@ TEST(GuiApp, WalkEveryWorkflowStepWithTheSimulatedOperator) {
     EXPECT_FALSE(model->registration().result.has_value());
     const QString refused = child<QLabel>(*w, "registrationLabel")->text();
     EXPECT_TRUE(refused.startsWith("Registration refused: the trace has")) << refused.toStdString();
+    click(*w, "traceButton");
+    click(*w, "qaTrace");
+    const double trace_s = 300 * 0.02;  // the QA trace: 75 points on each of four teeth, 20 ms each
+    EXPECT_TRUE(w->lastMessage().startsWith("QA: tracing 300 points")) << w->lastMessage().toStdString();
+    WAIT_TRUE(w->qa()->playedSeconds().value_or(0.0) > trace_s + 0.1, 60000);
+    click(*w, "traceButton");
+    ASSERT_TRUE(model->registration().result.has_value()) << model->registration().refusal;
+    ASSERT_TRUE(model->registration().result->surface_rms_mm.has_value());
+    // Every traced point seen at 60 Hz, less those within 0.2 mm of the one before (merged).
+    EXPECT_GT(model->registration().trace_mm.size(), 270u);
+    EXPECT_LT(*model->registration().result->surface_rms_mm, 0.15);
+    {
+        const Eigen::Vector3d site = model->image()->truth->site46_crest_mm;
+        const Eigen::Vector3d at_site =
+            model->registration().result->moving_to_fixed.applyToPoint(w->qa()->imageToReference() * site);
+        const double tip_error = (model->instrument()->tip_mm - true_tip).norm();
+        EXPECT_LT((at_site - site).norm(), 0.2 + tip_error) << "tip error " << tip_error;
+    }
+    EXPECT_TRUE(child<QLabel>(*w, "registrationLabel")->text().startsWith("Surface RMS"))
+        << child<QLabel>(*w, "registrationLabel")->text().toStdString();
     methods->setCurrentText("fiducial_registration");
     ASSERT_TRUE(model->registration().result.has_value()) << model->registration().refusal;
     EXPECT_EQ(model->registration().result->points_used, 8);

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <vector>
 
 #include "trident/simulation/motion.hpp"
 
@@ -37,6 +39,27 @@ TEST(Motion, DrillMovesTheTipAlongTheAxisToDepthAndBack) {
         EXPECT_NEAR(depth, expected, 1e-9) << "t=" << t;
         EXPECT_LT((m->poseAt(t).linear() - r).norm(), 1e-12);
     }
+}
+
+TEST(Motion, WaypointsHoldEachPoseInTurnThenTheLast) {
+    std::vector<Eigen::Isometry3d> poses;
+    for (int k = 0; k < 4; ++k) {
+        Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
+        m.linear() = rotationFromEulerDeg({10.0 * k, 0, 0});
+        m.translation() = Eigen::Vector3d(k, 2.0 * k, 900);
+        poses.push_back(m);
+    }
+    auto m = makeWaypoints(poses, 0.01);
+    for (int k = 0; k < 4; ++k) {
+        // Early, middle and late in each hold.
+        for (double f : {0.01, 0.5, 0.99}) {
+            EXPECT_TRUE(m->poseAt((k + f) * 0.01).isApprox(poses[static_cast<std::size_t>(k)])) << k << " " << f;
+        }
+    }
+    EXPECT_TRUE(m->poseAt(1.0).isApprox(poses.back()));
+    EXPECT_TRUE(m->poseAt(-1.0).isApprox(poses.front()));
+    EXPECT_THROW(makeWaypoints({}, 0.01), std::invalid_argument);
+    EXPECT_THROW(makeWaypoints(poses, 0.0), std::invalid_argument);
 }
 
 TEST(Motion, RandomSmoothStaysInItsBoxAndIsSmoothAndSeeded) {

@@ -38,6 +38,8 @@ TEST(RemoteMotion, APlayedMotionStartsAtTheNextPoseAndCanBeCleared) {
     EXPECT_LT((p * tip - entry).norm(), 1e-9);
     p = sim.truth("probe", 350);  // 0.5 s later: 5 mm deep
     EXPECT_LT((p * tip - (entry + 5.0 * dir)).norm(), 1e-9);
+    EXPECT_NEAR(channel->playedSeconds("probe").value(), 0.5, 1e-9) << "frames 300 .. 350 at 100 Hz";
+    EXPECT_FALSE(channel->playedSeconds("reference").has_value()) << "nothing played for it";
     channel->clear("probe");
     EXPECT_LT((sim.truth("probe", 400).translation() - Eigen::Vector3d(1, 2, 900)).norm(), 1e-12);
 }

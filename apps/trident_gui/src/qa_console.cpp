@@ -6,6 +6,8 @@
 #include <QLabel>
 #include <QPushButton>
 
+#include "trident/phantom/trace.hpp"
+
 #include "steps/calibrate_instrument_step.hpp"
 #include "steps/register_step.hpp"
 #include "steps/step_widgets.hpp"
@@ -27,6 +29,8 @@ QaConsole::QaConsole(QaDriver* qa, StepContext& context, const CalibrateInstrume
     auto* pivot_long = button("Pivot long drill", "qaPivotLong", this);
     auto* touch = button("Touch fiducial", "qaTouch", this);
     auto* touch_landmark = button("Touch landmark", "qaTouchLandmark", this);
+    auto* trace = button("Trace teeth", "qaTrace", this);
+    trace->setToolTip("The simulated hand steps the tip over the occlusal and buccal surfaces of 47, 45, 44, 43");
     auto* hover = button("Hover over entry", "qaHover", this);
     auto* drill_button = button("Drill along plan", "qaDrill", this);
     auto* wander = button("Wander", "qaWander", this);
@@ -43,6 +47,7 @@ QaConsole::QaConsole(QaDriver* qa, StepContext& context, const CalibrateInstrume
     g->addWidget(wander, 1, 1);
     g->addWidget(drill_button, 1, 2);
     g->addWidget(touch_landmark, 5, 0);
+    g->addWidget(trace, 5, 1);
     g->addWidget(new QLabel("drill error: lateral", this), 2, 0);
     g->addWidget(lateral_, 2, 1);
     g->addWidget(angle_, 2, 2);
@@ -75,6 +80,7 @@ QaConsole::QaConsole(QaDriver* qa, StepContext& context, const CalibrateInstrume
     connect(touch, &QPushButton::clicked, this, [this] { touchFiducial(); });
     // The simulated hand touches the verification landmark given in the register step.
     connect(touch_landmark, &QPushButton::clicked, this, [this] { qa_->touch(register_.landmarkMm(), 0.05, 99); });
+    connect(trace, &QPushButton::clicked, this, [this] { traceTeeth(); });
     connect(hover, &QPushButton::clicked, this, [this] {
         const auto& plan = context_.caseModel().plan();
         if (!plan) return context_.say("QA: no plan", true);
@@ -96,6 +102,22 @@ void QaConsole::touchFiducial() {
     const auto target = image->truth && k < image->truth->fiducials_mm.size() ? image->truth->fiducials_mm[k]
                                                                               : image->fiducials_mm[k];
     qa_->touch(target, 0.05, static_cast<unsigned>(r + 1));
+}
+
+void QaConsole::traceTeeth() {
+    const auto& image = context_.caseModel().image();
+    if (!image || !image->truth) return context_.say("QA: tracing needs a phantom image with its truth", true);
+    // Points on the true crowns (the phantom's analytic teeth), tooth by tooth; the tracker adds its noise.
+    phantom::TraceSimulationOptions o;
+    o.noise_mm = 0.0;
+    o.points_per_tooth = 75;
+    try {
+        const auto points = phantom::simulateTrace(*image->truth, o).surface_image;
+        const double seconds = qa_->trace(points, 0.02);  // 50 points a second: each seen by a 60 Hz tracker
+        context_.say(QString("QA: tracing %1 points on teeth 47, 45, 44, 43 (%2 s)").arg(points.size()).arg(seconds, 0, 'f', 1));
+    } catch (const std::exception& e) {
+        context_.say(QString("QA: cannot trace: %1").arg(e.what()), true);
+    }
 }
 
 void QaConsole::drill() {

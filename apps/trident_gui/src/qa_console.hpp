@@ -1,6 +1,6 @@
 #pragma once
 // The QA console (QA sites only): buttons that make the simulated operator's hand do the procedure (pivot,
-// touch the selected fiducial or the landmark, hover, drill with a chosen error, wander), block cameras and
+// touch the selected fiducial or the landmark, trace the teeth, hover, drill with a chosen error, wander), block cameras and
 // unplug the tracker. It reads the targets from the steps' pages; the steps know nothing of it.
 #include <QGroupBox>
 
@@ -23,6 +23,7 @@ public:
 private:
     void touchFiducial();
     void drill();
+    void traceTeeth();
 
     QaDriver* qa_;
     StepContext& context_;

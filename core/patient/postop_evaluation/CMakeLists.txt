@@ -13,4 +13,6 @@ target_include_directories(trident_postop_evaluation SYSTEM PRIVATE ${ITK_INCLUD
 target_link_libraries(trident_postop_evaluation
     PUBLIC trident_sdk trident_deviation nlohmann_json::nlohmann_json
     PRIVATE ${ITK_LIBRARIES} opencv_core opencv_imgproc opencv_imgcodecs)
+# Never in a unity translation unit with the others (ITK's Eigen beside the system's).
+set_source_files_properties(src/itk_bridge.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 trident_own_target(trident_postop_evaluation)

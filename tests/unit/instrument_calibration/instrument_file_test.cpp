@@ -32,7 +32,7 @@ const char* kValid = R"({"name": "hp", "tool": "handpiece", "tip_mm": [1, 2, 3],
   "drill_model_to_tool": [1, 0, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1],
   "drill_lengths_mm": [20, 35]})";
 
-std::string errorOf(const std::filesystem::path& p) {
+std::string loadError(const std::filesystem::path& p) {
     try {
         ic::loadInstrumentFile(p);
     } catch (const trident::ConfigError& e) {
@@ -101,11 +101,11 @@ TEST(InstrumentFile, ValidationErrorsNameFileAndPath) {
         {"[1, 2]", "bad.json: /", "expected an object"},
     };
     for (const auto& c : cases) {
-        const std::string msg = errorOf(dir.write("bad.json", c.text));
+        const std::string msg = loadError(dir.write("bad.json", c.text));
         EXPECT_NE(msg.find(c.where), std::string::npos) << msg;
         EXPECT_NE(msg.find(c.what), std::string::npos) << msg;
     }
-    EXPECT_NE(errorOf(dir.path() / "absent.json").find("file not found"), std::string::npos);
+    EXPECT_NE(loadError(dir.path() / "absent.json").find("file not found"), std::string::npos);
 }
 
 TEST(InstrumentFile, SaveRefusesAnInvalidModelAndAnUnwritablePath) {

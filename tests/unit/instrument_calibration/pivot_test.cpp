@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "refusal_of.hpp"
+#include "../text_assertions.hpp"
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -37,10 +38,7 @@ double tipError(const ic::PivotResult& r, const ic::PivotSimulation& s) { return
 
 using trident::test::refusalOf;
 
-::testing::AssertionResult contains(const std::string& text, const std::string& part) {
-    if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-    return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
-}
+using trident::test::contains;
 
 std::string fixed2(double v) {
     char b[64];

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "../config_error.hpp"
+#include "../text_assertions.hpp"
 #include "../test_files.hpp"
 #include "trident/instrument_calibration/pose_io.hpp"
 #include "trident/sdk/errors.hpp"
@@ -22,10 +23,7 @@ const char* kPose =
 // The message of the ConfigError `f` throws (fails the test when it throws nothing).
 using trident::test::errorOf;
 
-::testing::AssertionResult contains(const std::string& text, const std::string& part) {
-    if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-    return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
-}
+using trident::test::contains;
 
 }  // namespace
 

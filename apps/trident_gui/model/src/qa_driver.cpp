@@ -88,6 +88,14 @@ void QaDriver::touch(const Eigen::Vector3d& point_image, double error_mm, unsign
     channel_->play(tool_, simulation::makeStatic(facing(Eigen::Vector3d(0, 0.3, 1), at)));
 }
 
+double QaDriver::trace(const std::vector<Eigen::Vector3d>& points_image, double hold_s) {
+    std::vector<Eigen::Isometry3d> poses;
+    poses.reserve(points_image.size());
+    for (const auto& p : points_image) poses.push_back(facing(Eigen::Vector3d(0, 0.3, 1), imageToTracker() * p));
+    channel_->play(tool_, simulation::makeWaypoints(std::move(poses), hold_s));
+    return static_cast<double>(points_image.size()) * hold_s;
+}
+
 void QaDriver::hover(const Eigen::Vector3d& entry_image, const Eigen::Vector3d& apex_image, double height_mm) {
     const Eigen::Isometry3d m = imageToTracker();
     const Eigen::Vector3d dir = m.linear() * (apex_image - entry_image).normalized();

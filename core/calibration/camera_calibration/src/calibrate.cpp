@@ -11,14 +11,17 @@
 
 #include "bundle_adjustment.hpp"
 #include "format.hpp"
+#include "rotation.hpp"
 #include "trident/camera_calibration/calibration.hpp"
 
 namespace trident::camera_calibration {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 using detail::fmt;
+using detail::fromAngleAxis;
+using detail::kNaN;
+using detail::median;
+using detail::toAngleAxis;
 
 // Known names first (left, middle, right), then the rest in name order.
 std::vector<std::string> cameraOrder(const std::set<std::string>& names) {
@@ -28,12 +31,6 @@ std::vector<std::string> cameraOrder(const std::set<std::string>& names) {
     for (const auto& n : names)
         if (n != "left" && n != "middle" && n != "right") out.push_back(n);
     return out;
-}
-
-double median(std::vector<double> v) {
-    if (v.empty()) return kNaN;
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
 }
 
 Eigen::Matrix3d rodrigues(const cv::Mat& rvec) {
@@ -48,17 +45,6 @@ Eigen::Vector3d vec3(const cv::Mat& m) {
     cv::Mat d;
     m.convertTo(d, CV_64F);
     return Eigen::Vector3d(d.at<double>(0), d.at<double>(1), d.at<double>(2));
-}
-
-Eigen::Vector3d toAngleAxis(const Eigen::Matrix3d& R) {
-    const Eigen::AngleAxisd aa(R);
-    return aa.angle() * aa.axis();
-}
-
-Eigen::Matrix3d fromAngleAxis(const double* aa) {
-    const Eigen::Vector3d v(aa[0], aa[1], aa[2]);
-    const double angle = v.norm();
-    return angle < 1e-15 ? Eigen::Matrix3d::Identity() : Eigen::AngleAxisd(angle, v / angle).toRotationMatrix();
 }
 
 // Nearest rotation to the sum of rotations (chordal L2 mean).

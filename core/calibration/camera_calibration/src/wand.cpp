@@ -12,6 +12,7 @@
 
 #include "bundle_adjustment.hpp"
 #include "format.hpp"
+#include "rotation.hpp"
 #include "trident/camera/calibration_file.hpp"
 #include "trident/detection/detector.hpp"
 #include "trident/frame_io/frame_folder.hpp"
@@ -22,31 +23,16 @@
 namespace trident::camera_calibration {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 using detail::fmt;
-
-double median(std::vector<double> v) {
-    if (v.empty()) return kNaN;
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-}
+using detail::fromAngleAxis;
+using detail::kNaN;
+using detail::median;
+using detail::toAngleAxis;
 
 // The shorter spacing over the longer one, and whether LED 0 is at the end of the shorter spacing.
 std::pair<double, bool> spacingRatio(const WandSpec& s) {
     const double a = s.leds_mm[1] - s.leds_mm[0], b = s.leds_mm[2] - s.leds_mm[1];
     return {std::min(a, b) / std::max(a, b), a < b};
-}
-
-Eigen::Matrix3d fromAngleAxis(const double* aa) {
-    const Eigen::Vector3d v(aa[0], aa[1], aa[2]);
-    const double angle = v.norm();
-    return angle < 1e-15 ? Eigen::Matrix3d::Identity() : Eigen::AngleAxisd(angle, v / angle).toRotationMatrix();
-}
-
-Eigen::Vector3d toAngleAxis(const Eigen::Matrix3d& R) {
-    const Eigen::AngleAxisd aa(R);
-    return aa.angle() * aa.axis();
 }
 
 std::vector<std::string> cameraOrder(const std::map<std::string, camera::Intrinsics>& intrinsics) {

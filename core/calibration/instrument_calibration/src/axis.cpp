@@ -10,8 +10,6 @@
 namespace trident::instrument_calibration {
 namespace {
 
-std::string fmt(double v) { return formatNumber(v); }
-
 constexpr double kMinTipDistanceMm = 1e-3;
 
 }  // namespace
@@ -23,8 +21,8 @@ AxisCalibration calibrateAxis(const Eigen::Vector3d& short_tip_mm, double l1, co
     }
     if (!(l1 > 0.0) || !(l2 > l1)) {
         throw CalibrationRefused(RefusalReason::INVALID_INPUT,
-                                 "axis calibration needs 0 < l1 < l2 (short, then long drill), got l1 = " + fmt(l1) +
-                                     " mm, l2 = " + fmt(l2) + " mm",
+                                 "axis calibration needs 0 < l1 < l2 (short, then long drill), got l1 = " + formatNumber(l1) +
+                                     " mm, l2 = " + formatNumber(l2) + " mm",
                                  l1, l2);
     }
     AxisCalibration a;
@@ -34,8 +32,8 @@ AxisCalibration calibrateAxis(const Eigen::Vector3d& short_tip_mm, double l1, co
     a.tip_distance_mm = a.vector_mm.norm();
     if (!(a.tip_distance_mm >= kMinTipDistanceMm)) {
         throw CalibrationRefused(RefusalReason::INVALID_INPUT,
-                                 "axis calibration: the short and long drill tips are " + fmt(a.tip_distance_mm) +
-                                     " mm apart (at least " + fmt(kMinTipDistanceMm) + " mm needed)",
+                                 "axis calibration: the short and long drill tips are " + formatNumber(a.tip_distance_mm) +
+                                     " mm apart (at least " + formatNumber(kMinTipDistanceMm) + " mm needed)",
                                  a.tip_distance_mm, kMinTipDistanceMm);
     }
     a.axis = a.vector_mm / a.tip_distance_mm;
@@ -43,8 +41,8 @@ AxisCalibration calibrateAxis(const Eigen::Vector3d& short_tip_mm, double l1, co
     a.long_length_mm = l2;
     a.length_mismatch_mm = a.tip_distance_mm - (l2 - l1);
     if (std::abs(a.length_mismatch_mm) > max_length_mismatch_mm) {
-        a.warnings.push_back("the tips are " + fmt(a.tip_distance_mm) + " mm apart but the drill lengths differ by " +
-                             fmt(l2 - l1) + " mm (mismatch " + fmt(a.length_mismatch_mm) +
+        a.warnings.push_back("the tips are " + formatNumber(a.tip_distance_mm) + " mm apart but the drill lengths differ by " +
+                             formatNumber(l2 - l1) + " mm (mismatch " + formatNumber(a.length_mismatch_mm) +
                              " mm): check the lengths and the pivot calibrations");
     }
     return a;
@@ -78,7 +76,7 @@ Eigen::Vector3d replacementDrillTip(const AxisCalibration& axis, double l3) {
     const double l1 = axis.short_length_mm, l2 = axis.long_length_mm;
     if (!std::isfinite(l3) || !(l3 > 0.0)) {
         throw CalibrationRefused(RefusalReason::INVALID_INPUT,
-                                 "replacement drill: expected a positive drill length, got " + fmt(l3) + " mm", l3);
+                                 "replacement drill: expected a positive drill length, got " + formatNumber(l3) + " mm", l3);
     }
     if (!(l2 > l1)) throw CalibrationRefused(RefusalReason::INVALID_INPUT, "replacement drill: the axis calibration is not set");
     return (axis.long_tip_mm - axis.short_tip_mm) * ((l3 - l1) / (l2 - l1)) + axis.short_tip_mm;  // eq. 18

@@ -9,8 +9,6 @@
 namespace trident::instrument_calibration {
 namespace {
 
-std::string fmt(double v) { return formatNumber(v); }
-
 DrillCalibration fit(std::vector<Eigen::Vector3d> model, std::vector<Eigen::Vector3d> tool, bool artificial) {
     for (std::size_t i = 0; i < model.size(); ++i) {
         if (!model[i].allFinite() || !tool[i].allFinite()) {
@@ -57,8 +55,8 @@ DrillCalibration calibrateDrillTwoBalls(const Eigen::Vector3d& model_short, cons
     const Eigen::Vector3d v2 = tool_long - tool_short;
     if (!(v1.norm() >= 1e-3) || !(v2.norm() >= 1e-3)) {
         throw CalibrationRefused(RefusalReason::INVALID_INPUT,
-                                 "drill calibration: the short and long endpoints coincide (model " + fmt(v1.norm()) +
-                                     " mm, tool " + fmt(v2.norm()) + " mm apart)");
+                                 "drill calibration: the short and long endpoints coincide (model " + formatNumber(v1.norm()) +
+                                     " mm, tool " + formatNumber(v2.norm()) + " mm apart)");
     }
     Eigen::Vector3d v3 = v1.cross(v2);  // eq. 22
     if (v3.norm() <= 1e-12 * v1.norm() * v2.norm()) v3 = anyPerpendicular(v1);

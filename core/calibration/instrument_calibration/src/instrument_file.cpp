@@ -8,16 +8,12 @@
 #include "trident/instrument_calibration/drill.hpp"
 #include "trident/sdk/errors.hpp"
 
+#include "json_vector.hpp"
 #include "trident/instrument_calibration/refusal.hpp"
 
 namespace trident::instrument_calibration {
-namespace {
 
-std::string fmt(double v) { return formatNumber(v); }
-
-config::Json vec(const Eigen::Vector3d& v) { return config::Json::array({v.x(), v.y(), v.z()}); }
-
-}  // namespace
+using detail::jsonVector;
 
 InstrumentModel readInstrumentModel(const config::JsonReader& node) {
     node.expectObject({"name", "tool", "tip_mm", "axis", "drill_model_to_tool", "drill_lengths_mm"});
@@ -38,14 +34,14 @@ InstrumentModel readInstrumentModel(const config::JsonReader& node) {
     const Eigen::RowVector4d last = t.row(3);
     if ((last - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) {
         node.fail("drill_model_to_tool", "expected the last row of a rigid 4x4 transform to be 0 0 0 1, got " +
-                                             fmt(last(0)) + " " + fmt(last(1)) + " " + fmt(last(2)) + " " +
-                                             fmt(last(3)));
+                                             formatNumber(last(0)) + " " + formatNumber(last(1)) + " " + formatNumber(last(2)) + " " +
+                                             formatNumber(last(3)));
     }
     const Eigen::Matrix3d r = t.topLeftCorner<3, 3>();
     const double err = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
     if (err > 1e-6) {
         node.fail("drill_model_to_tool", "expected a rigid transform, but the rotation is not orthonormal (max |R^T R - I| = " +
-                                             fmt(err) + ", at most 1e-06)");
+                                             formatNumber(err) + ", at most 1e-06)");
     }
     if (r.determinant() < 0.0) node.fail("drill_model_to_tool", "expected a proper rotation, got a reflection (det R < 0)");
     Eigen::Isometry3d iso = Eigen::Isometry3d::Identity();
@@ -72,8 +68,8 @@ config::Json toJson(const InstrumentModel& model) {
     config::Json j;
     j["name"] = model.name;
     j["tool"] = model.tool;
-    j["tip_mm"] = vec(model.tip_mm);
-    j["axis"] = vec(model.axis);
+    j["tip_mm"] = jsonVector(model.tip_mm);
+    j["axis"] = jsonVector(model.axis);
     config::Json t = config::Json::array();
     const Eigen::Matrix4d m = model.drill_model_to_tool.matrix().matrix();
     for (int r = 0; r < 4; ++r)

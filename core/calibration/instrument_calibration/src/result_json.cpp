@@ -2,14 +2,16 @@
 
 #include <cmath>
 
+#include "json_vector.hpp"
+
 namespace trident::instrument_calibration {
 namespace {
 
-config::Json vec(const Eigen::Vector3d& v) { return config::Json::array({v.x(), v.y(), v.z()}); }
+using detail::jsonVector;
 
 config::Json points(const std::vector<Eigen::Vector3d>& pts) {
     config::Json a = config::Json::array();
-    for (const auto& p : pts) a.push_back(vec(p));
+    for (const auto& p : pts) a.push_back(jsonVector(p));
     return a;
 }
 
@@ -21,15 +23,15 @@ config::Json number(double v) { return std::isfinite(v) ? config::Json(v) : conf
 config::Json toJson(const PivotResult& r, bool include_residuals) {
     config::Json j;
     j["method"] = std::string(toString(r.method));
-    j["tip_offset_mm"] = vec(r.tip_offset_mm);
-    j["pivot_point_mm"] = vec(r.pivot_point_mm);
+    j["tip_offset_mm"] = jsonVector(r.tip_offset_mm);
+    j["pivot_point_mm"] = jsonVector(r.pivot_point_mm);
     j["rms_mm"] = r.rms_mm;
-    j["rms_component_mm"] = vec(r.rms_component_mm);
+    j["rms_component_mm"] = jsonVector(r.rms_component_mm);
     j["max_residual_mm"] = r.max_residual_mm;
     j["samples_used"] = r.samples_used;
     j["samples_rejected"] = r.samples_rejected;
     j["rejected"] = r.rejected;
-    j["rotation_spread_deg"] = {{"max", r.rotation_spread.max_deg}, {"principal", vec(r.rotation_spread.principal_deg)}};
+    j["rotation_spread_deg"] = {{"max", r.rotation_spread.max_deg}, {"principal", jsonVector(r.rotation_spread.principal_deg)}};
     j["condition_number"] = number(r.condition_number);
     j["iterations"] = r.iterations;
     j["rejection_threshold_mm"] = r.rejection_threshold_mm;
@@ -38,7 +40,7 @@ config::Json toJson(const PivotResult& r, bool include_residuals) {
         config::Json a = config::Json::array();
         for (const auto& e : r.residuals) {
             a.push_back({{"index", e.index},
-                         {"residual_mm", vec(e.residual_mm)},
+                         {"residual_mm", jsonVector(e.residual_mm)},
                          {"distance_mm", e.distance_mm},
                          {"used", e.used}});
         }
@@ -49,10 +51,10 @@ config::Json toJson(const PivotResult& r, bool include_residuals) {
 
 config::Json toJson(const AxisCalibration& a) {
     config::Json j;
-    j["short_tip_mm"] = vec(a.short_tip_mm);
-    j["long_tip_mm"] = vec(a.long_tip_mm);
-    j["vector_mm"] = vec(a.vector_mm);
-    j["axis"] = vec(a.axis);
+    j["short_tip_mm"] = jsonVector(a.short_tip_mm);
+    j["long_tip_mm"] = jsonVector(a.long_tip_mm);
+    j["vector_mm"] = jsonVector(a.vector_mm);
+    j["axis"] = jsonVector(a.axis);
     j["short_length_mm"] = a.short_length_mm;
     j["long_length_mm"] = a.long_length_mm;
     j["tip_distance_mm"] = a.tip_distance_mm;

@@ -21,7 +21,7 @@ DistMatrix distances(const ToolDefinition& t) {
     return d;
 }
 
-std::string fmt(double v) {
+std::string twoDecimals(double v) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.2f", v);
     return buf;
@@ -125,11 +125,11 @@ std::string describePairs(const Relabelling& r, const DistMatrix& a, const DistM
             worst = std::max(worst, std::abs(da - db));
             if (unchanged) continue;
             if (!s.empty()) s += ", ";
-            s += "d(" + std::to_string(fi) + "," + std::to_string(fj) + ") = " + fmt(da) + " mm taken for d(" +
-                 std::to_string(ti) + "," + std::to_string(tj) + ") = " + fmt(db) + " mm";
+            s += "d(" + std::to_string(fi) + "," + std::to_string(fj) + ") = " + twoDecimals(da) + " mm taken for d(" +
+                 std::to_string(ti) + "," + std::to_string(tj) + ") = " + twoDecimals(db) + " mm";
         }
     }
-    return s + "; largest difference " + fmt(worst) + " mm";
+    return s + "; largest difference " + twoDecimals(worst) + " mm";
 }
 
 std::size_t identificationCount(std::size_t n, bool allow_partial) {
@@ -168,7 +168,7 @@ std::vector<std::string> definitionProblems(const ToolDefinition& t, double marg
             const double d = (t.markers[i] - t.markers[j]).norm();
             if (d < min_sep)
                 p.push_back("tool " + name + ": markers " + std::to_string(i) + " and " + std::to_string(j) + " are " +
-                            fmt(d) + " mm apart, less than " + fmt(min_sep) + " mm");
+                            twoDecimals(d) + " mm apart, less than " + twoDecimals(min_sep) + " mm");
         }
     }
     // Collinearity: largest distance of a marker from the principal axis.
@@ -183,7 +183,7 @@ std::vector<std::string> definitionProblems(const ToolDefinition& t, double marg
     for (const auto& m : t.markers) off = std::max(off, ((m - c) - (m - c).dot(axis) * axis).norm());
     if (off < min_sep)
         p.push_back("tool " + name + ": the markers are (nearly) collinear (largest offset from their line " +
-                    fmt(off) + " mm, less than " + fmt(min_sep) + " mm): rotation about the line is undetermined");
+                    twoDecimals(off) + " mm, less than " + twoDecimals(min_sep) + " mm): rotation about the line is undetermined");
     return p;
 }
 
@@ -243,7 +243,7 @@ ToolSetValidation validateToolSet(const std::vector<ToolDefinition>& tools, doub
             refuse(IssueKind::SYMMETRIC, tool.name, "",
                    "tool " + name + " is (nearly) symmetric: markers " + tuple(r->from) + " can be relabelled " +
                        tuple(r->to) + " with every inter-marker distance within the separability margin " +
-                       fmt(margin) + " mm (" + describePairs(*r, d, d, true) +
+                       twoDecimals(margin) + " mm (" + describePairs(*r, d, d, true) +
                        "); the marker correspondence and the pose are ambiguous");
         } else if (full.exhausted()) {
             refuse(IssueKind::INVALID_DEFINITION, tool.name, "",
@@ -255,7 +255,7 @@ ToolSetValidation validateToolSet(const std::vector<ToolDefinition>& tools, doub
             if (auto r = partial.run()) {
                 std::string msg = "tool " + name + ": with one marker hidden, markers " + tuple(r->from) +
                                   " can be relabelled " + tuple(r->to) + " within the separability margin " +
-                                  fmt(margin) + " mm (" + describePairs(*r, d, d, true) +
+                                  twoDecimals(margin) + " mm (" + describePairs(*r, d, d, true) +
                                   "); identification with a hidden marker is not robust";
                 if (options.refuse_partial_ambiguity)
                     refuse(IssueKind::PARTIAL_SYMMETRY, tool.name, "", std::move(msg));
@@ -273,9 +273,9 @@ ToolSetValidation validateToolSet(const std::vector<ToolDefinition>& tools, doub
                                 v.warnings.push_back(
                                     {IssueKind::CLOSE_DISTANCES, tool.name, "",
                                      "tool " + name + ": d(" + std::to_string(i) + "," + std::to_string(j) +
-                                         ") = " + fmt(d[i][j]) + " mm and d(" + std::to_string(a) + "," +
-                                         std::to_string(b) + ") = " + fmt(d[a][b]) + " mm differ by only " + fmt(diff) +
-                                         " mm, less than twice the separability margin " + fmt(margin) + " mm"});
+                                         ") = " + twoDecimals(d[i][j]) + " mm and d(" + std::to_string(a) + "," +
+                                         std::to_string(b) + ") = " + twoDecimals(d[a][b]) + " mm differ by only " + twoDecimals(diff) +
+                                         " mm, less than twice the separability margin " + twoDecimals(margin) + " mm"});
                         }
         }
     }
@@ -291,7 +291,7 @@ ToolSetValidation validateToolSet(const std::vector<ToolDefinition>& tools, doub
                 refuse(IssueKind::CROSS_TOOL, tools[ta].name, tools[tb].name,
                        "markers " + tuple(r->from) + " of tool " + quoted(tools[ta].name) + " match markers " +
                            tuple(r->to) + " of tool " + quoted(tools[tb].name) + " within the separability margin " +
-                           fmt(margin) + " mm (" + describePairs(*r, dist[ta], dist[tb], false) +
+                           twoDecimals(margin) + " mm (" + describePairs(*r, dist[ta], dist[tb], false) +
                            "): " + quoted(tools[ta].name) + " could be identified as " + quoted(tools[tb].name));
             } else if (cross.exhausted()) {
                 refuse(IssueKind::CROSS_TOOL, tools[ta].name, tools[tb].name,

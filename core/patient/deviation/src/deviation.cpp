@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <numbers>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -13,13 +14,12 @@ namespace trident::deviation {
 namespace {
 
 constexpr double kMinLengthMm = 1e-6;
-constexpr double kPi = 3.14159265358979323846;
 
 bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
 // Angle between two directions in degrees; atan2 of |a x b| and a.b is accurate near 0 and 180.
 double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / kPi;
+    return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / std::numbers::pi;
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Hand-written inline SVG plots for the deviation report (no external resources; text escaped).
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <numbers>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -57,7 +58,6 @@ private:
     std::ostringstream s_;
 };
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr const char* kPlanned = "#d62728";
 constexpr const char* kActual = "#1f5fbf";
 constexpr const char* kPoints = "#2ca02c";
@@ -174,7 +174,7 @@ std::string deviationBarChartSvg(const std::vector<TrialRecord>& trials) {
 std::string planVsActualSvg(const std::vector<TrialRecord>& trials) {
     // Oblique view from the patient's left, anterior and above (LPS: +x left, +y posterior, +z superior),
     // azimuth 45 deg, elevation 30 deg; superior is up on the screen.
-    const double az = 45.0 * kPi / 180.0, el = 30.0 * kPi / 180.0;
+    const double az = 45.0 * std::numbers::pi / 180.0, el = 30.0 * std::numbers::pi / 180.0;
     const Eigen::Vector3d toward_viewer(std::cos(el) * std::sin(az), -std::cos(el) * std::cos(az), std::sin(el));
     const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d up = (z - z.dot(toward_viewer) * toward_viewer).normalized();

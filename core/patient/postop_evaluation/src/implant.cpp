@@ -14,8 +14,6 @@
 namespace trident::postop_evaluation {
 namespace {
 
-[[noreturn]] void refuse(RefusalReason reason, const std::string& message) { throw EvaluationRefused(reason, message); }
-
 double segmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
     const Eigen::Vector3d ab = b - a;
     const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
@@ -239,13 +237,13 @@ std::pair<double, double> fitEnds(const Volume& v, const Axis& axis, double leng
 FoundImplant findImplant(const Volume& postop, const Eigen::Vector3d& planned_entry_mm,
                          const Eigen::Vector3d& planned_apex_mm, const ImplantSpec& spec, const ImplantOptions& o) {
     if (postop.dims.minCoeff() < 2 || postop.voxels.size() != static_cast<std::size_t>(postop.dims.prod())) {
-        refuse(RefusalReason::INVALID_INPUT, "The post-op volume is empty or malformed.");
+        throw EvaluationRefused(RefusalReason::INVALID_INPUT, "The post-op volume is empty or malformed.");
     }
     if (!(spec.diameter_mm > 0.0)) {
-        refuse(RefusalReason::INVALID_INPUT, "The plan's implant has no diameter; the implant cannot be fitted without it.");
+        throw EvaluationRefused(RefusalReason::INVALID_INPUT, "The plan's implant has no diameter; the implant cannot be fitted without it.");
     }
     if (!planned_entry_mm.allFinite() || !planned_apex_mm.allFinite() || (planned_apex_mm - planned_entry_mm).norm() < 1.0) {
-        refuse(RefusalReason::INVALID_INPUT, "The planned entry and apex must be finite and at least 1 mm apart.");
+        throw EvaluationRefused(RefusalReason::INVALID_INPUT, "The planned entry and apex must be finite and at least 1 mm apart.");
     }
     const double length = spec.length_mm > 0.0 ? spec.length_mm : (planned_apex_mm - planned_entry_mm).norm();
     const double radius = 0.5 * spec.diameter_mm;
@@ -260,7 +258,7 @@ FoundImplant findImplant(const Volume& postop, const Eigen::Vector3d& planned_en
         if (d < best_d) best_d = d, best = &c;
     }
     if (best == nullptr) {
-        refuse(RefusalReason::IMPLANT_NOT_FOUND,
+        throw EvaluationRefused(RefusalReason::IMPLANT_NOT_FOUND,
                "No implant was found within " + detail::num(o.search_radius_mm) + " mm of the planned axis: no group of at least " +
                    std::to_string(o.min_voxels) + " voxels at or above " + detail::num(o.metal_hu) + " HU.");
     }
@@ -289,12 +287,12 @@ FoundImplant findImplant(const Volume& postop, const Eigen::Vector3d& planned_en
     out.fit_rms_mm = fit.rms;
     out.distance_to_plan_mm = best_d;
     if (std::abs(out.length_mm - length) > o.length_tolerance_mm) {
-        refuse(RefusalReason::NOT_AN_IMPLANT,
+        throw EvaluationRefused(RefusalReason::NOT_AN_IMPLANT,
                "The metal found near the plan is " + detail::num(out.length_mm) + " mm long, not the implant's " +
                    detail::num(length) + " mm (tolerance " + detail::num(o.length_tolerance_mm) + " mm).");
     }
     if (std::abs(out.diameter_mm - spec.diameter_mm) > o.diameter_tolerance_mm) {
-        refuse(RefusalReason::NOT_AN_IMPLANT,
+        throw EvaluationRefused(RefusalReason::NOT_AN_IMPLANT,
                "The metal found near the plan is " + detail::num(out.diameter_mm) + " mm wide, not the implant's " +
                    detail::num(spec.diameter_mm) + " mm (tolerance " + detail::num(o.diameter_tolerance_mm) + " mm).");
     }

@@ -11,8 +11,6 @@
 namespace trident::postop_evaluation {
 namespace {
 
-[[noreturn]] void refuse(RefusalReason reason, const std::string& message) { throw EvaluationRefused(reason, message); }
-
 detail::PlainVolume plain(const Volume& v, const std::vector<unsigned char>& excluded) {
     detail::PlainVolume p;
     for (int d = 0; d < 3; ++d) {
@@ -75,26 +73,26 @@ void validate(const Volume& preop, const Volume& postop, const Eigen::Vector3d& 
     for (const Volume* v : {&preop, &postop}) {
         if (v->dims.minCoeff() < 8 || v->voxels.size() != static_cast<std::size_t>(v->dims.prod()) ||
             !(v->spacing.minCoeff() > 0.0)) {
-            refuse(RefusalReason::INVALID_INPUT, std::string("The ") + (v == &preop ? "pre-op" : "post-op") +
+            throw EvaluationRefused(RefusalReason::INVALID_INPUT, std::string("The ") + (v == &preop ? "pre-op" : "post-op") +
                                                      " volume is empty or malformed (at least 8 voxels per axis are needed).");
         }
     }
-    if (!site.allFinite()) refuse(RefusalReason::INVALID_INPUT, "The planned site is not a finite point.");
+    if (!site.allFinite()) throw EvaluationRefused(RefusalReason::INVALID_INPUT, "The planned site is not a finite point.");
     const auto levels = o.shrink_factors.size();
     if (levels == 0 || o.smoothing_sigmas_mm.size() != levels ||
         std::any_of(o.shrink_factors.begin(), o.shrink_factors.end(), [](int f) { return f < 1; })) {
-        refuse(RefusalReason::INVALID_INPUT,
+        throw EvaluationRefused(RefusalReason::INVALID_INPUT,
                "The registration needs one shrink factor (>= 1) and one smoothing sigma per level.");
     }
     if (!(o.sampling_fraction > 0.0 && o.sampling_fraction <= 1.0) || o.histogram_bins < 8 || o.max_iterations < 1 ||
         !(o.learning_rate_mm > 0.0) || !(o.min_step_mm > 0.0)) {
-        refuse(RefusalReason::INVALID_INPUT,
+        throw EvaluationRefused(RefusalReason::INVALID_INPUT,
                "The registration options are out of range (sampling fraction in (0, 1], at least 8 histogram bins, "
                "positive iterations, learning rate and minimum step).");
     }
     if (o.initial_postop_to_preop &&
         (o.initial_postop_to_preop->from() != kPostopFrame || o.initial_postop_to_preop->to() != frames::kImage)) {
-        refuse(RefusalReason::INVALID_INPUT, "The initial transform must map '" + std::string(kPostopFrame) +
+        throw EvaluationRefused(RefusalReason::INVALID_INPUT, "The initial transform must map '" + std::string(kPostopFrame) +
                                                  "' to 'image', not " + o.initial_postop_to_preop->describe() + ".");
     }
 }
@@ -111,7 +109,7 @@ RigidResult registerRigid(const Volume& preop, const Volume& postop, const Eigen
 
     const Volume moving = detail::crop(preop, preop_site_mm, Eigen::Vector3d::Constant(fov_half + options.preop_margin_mm));
     if (moving.dims.minCoeff() < 8) {
-        refuse(RefusalReason::SMALL_OVERLAP, "The planned site (" + detail::num(preop_site_mm.x()) + ", " +
+        throw EvaluationRefused(RefusalReason::SMALL_OVERLAP, "The planned site (" + detail::num(preop_site_mm.x()) + ", " +
                                                  detail::num(preop_site_mm.y()) + ", " + detail::num(preop_site_mm.z()) +
                                                  ") mm lies outside the pre-op volume.");
     }
@@ -132,7 +130,7 @@ RigidResult registerRigid(const Volume& preop, const Volume& postop, const Eigen
     RigidResult result;
     result.quality.initial_overlap = overlap(postop, fixed_metal, moving, initial);
     if (result.quality.initial_overlap < options.min_overlap) {
-        refuse(RefusalReason::SMALL_OVERLAP,
+        throw EvaluationRefused(RefusalReason::SMALL_OVERLAP,
                "The post-op scan overlaps the pre-op scan around the plan by " +
                    detail::num(100.0 * result.quality.initial_overlap) + " % of its field of view at the start, below the " +
                    detail::num(100.0 * options.min_overlap) + " % needed to register them.");
@@ -161,7 +159,7 @@ RigidResult registerRigid(const Volume& preop, const Volume& postop, const Eigen
         Run r;
         r.outcome = detail::registerItk(fixed_plain, moving_plain, toPlain(start_at), s);
         if (!r.outcome.error.empty()) {
-            refuse(RefusalReason::SMALL_OVERLAP, "The registration stopped because too few sample points of the post-op "
+            throw EvaluationRefused(RefusalReason::SMALL_OVERLAP, "The registration stopped because too few sample points of the post-op "
                                                  "scan map into the pre-op scan (" + r.outcome.error + ").");
         }
         r.transform = toEigen(r.outcome.transform);
@@ -205,17 +203,17 @@ RigidResult registerRigid(const Volume& preop, const Volume& postop, const Eigen
     result.quality.overlap = overlap(postop, fixed_metal, moving, m);
 
     if (result.quality.overlap < options.min_overlap) {
-        refuse(RefusalReason::SMALL_OVERLAP, "After registering, the post-op scan overlaps the pre-op scan around the plan by " +
+        throw EvaluationRefused(RefusalReason::SMALL_OVERLAP, "After registering, the post-op scan overlaps the pre-op scan around the plan by " +
                                                  detail::num(100.0 * result.quality.overlap) + " % of its field of view, below the " +
                                                  detail::num(100.0 * options.min_overlap) + " % needed.");
     }
     if (!result.quality.converged) {
-        refuse(RefusalReason::NOT_CONVERGED, "The registration did not converge: its last level stopped after " +
+        throw EvaluationRefused(RefusalReason::NOT_CONVERGED, "The registration did not converge: its last level stopped after " +
                                                  std::to_string(run.outcome.level_iterations.back()) + " iterations (" +
                                                  result.quality.stop_condition + ").");
     }
     if (result.quality.last_level_motion_mm > options.max_last_level_motion_mm) {
-        refuse(RefusalReason::LEVEL_JUMP,
+        throw EvaluationRefused(RefusalReason::LEVEL_JUMP,
                "The registration jumped by " + detail::num(first_jump_mm) + " mm at its last, full-resolution level, "
                "more than the " + detail::num(options.max_last_level_motion_mm) +
                " mm a converged coarse level allows, and two runs restarted from the coarse and the fine answer "
@@ -223,7 +221,7 @@ RigidResult registerRigid(const Volume& preop, const Volume& postop, const Eigen
                " mm apart; the match is not trustworthy.");
     }
     if (result.metric > options.max_metric) {
-        refuse(RefusalReason::POOR_METRIC, "The registered scans match poorly: mutual information " +
+        throw EvaluationRefused(RefusalReason::POOR_METRIC, "The registered scans match poorly: mutual information " +
                                                detail::num(-result.metric) + " is below the " +
                                                detail::num(-options.max_metric) +
                                                " required (another patient, or a wrong start?).");

@@ -15,7 +15,6 @@ namespace {
 
 constexpr std::size_t kMaxRejectedMessages = 100;
 
-std::string vec(const Eigen::Vector3d& p) { return formatPoint(p.x(), p.y(), p.z()); }
 
 double median(std::vector<double> v) {
     if (v.empty()) return 0.0;
@@ -63,7 +62,7 @@ BeadDetection detectBeads(const trident::Volume& volume, const BeadDetectionOpti
     std::size_t rejected_total = 0;
     const auto reject = [&](const Eigen::Vector3d& local, const std::string& why) {
         ++rejected_total;
-        if (out.rejected.size() < kMaxRejectedMessages) out.rejected.push_back("blob at " + vec(toImage(local)) + " mm: " + why);
+        if (out.rejected.size() < kMaxRejectedMessages) out.rejected.push_back("blob at " + formatPoint(toImage(local)) + " mm: " + why);
     };
 
     std::vector<bool> visited(volume.voxels.size(), false);

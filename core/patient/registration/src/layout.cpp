@@ -11,8 +11,6 @@
 namespace trident::registration {
 namespace {
 
-std::string vec(const Eigen::Vector3d& p) { return formatPoint(p.x(), p.y(), p.z()); }
-
 double lineSpread(const std::vector<Eigen::Vector3d>& points) {
     Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(points.size()));
     for (std::size_t i = 0; i < points.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = points[i];
@@ -60,7 +58,7 @@ OrderedBeads orderBeads(const std::vector<DetectedBead>& beads, const FiducialLa
         std::string missing;
         for (int i = 0; i < n; ++i) {
             if (c.moving_index[static_cast<std::size_t>(i)] < 0) {
-                missing += (missing.empty() ? "" : ", ") + std::to_string(i + 1) + " " + vec(layout.beads_mm[static_cast<std::size_t>(i)]);
+                missing += (missing.empty() ? "" : ", ") + std::to_string(i + 1) + " " + formatPoint(layout.beads_mm[static_cast<std::size_t>(i)]);
             }
         }
         throw RegistrationRefused(RefusalReason::NO_CORRESPONDENCE,
@@ -84,7 +82,7 @@ OrderedBeads orderBeads(const std::vector<DetectedBead>& beads, const FiducialLa
         used[static_cast<std::size_t>(m)] = true;
     }
     for (std::size_t j = 0; j < beads.size(); ++j) {
-        if (!used[j]) out.warnings.push_back("detected bead " + std::to_string(j + 1) + " at " + vec(detected[j]) +
+        if (!used[j]) out.warnings.push_back("detected bead " + std::to_string(j + 1) + " at " + formatPoint(detected[j]) +
                                              " mm matches no bead of layout '" + layout.name + "'");
     }
     if (c.rms_mm > 0.5 * gate) {

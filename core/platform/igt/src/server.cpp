@@ -31,7 +31,7 @@ struct Packet {
     bool is_frame = true;  // a frame's batch (droppable); false: a STATUS message
 };
 
-struct Client {
+struct Connection {
     int fd = -1;
     ClientStats stats;
     std::deque<Packet> queue;
@@ -98,7 +98,7 @@ struct Server::Impl {
     std::atomic<bool> quit{false};
 
     mutable std::mutex mutex;  // guards everything below
-    std::vector<std::unique_ptr<Client>> clients;
+    std::vector<std::unique_ptr<Connection>> clients;
     std::map<std::string, std::shared_ptr<const std::string>> status_snapshot;  // device -> latest STATUS
     std::map<std::string, ToolStatus> last_tool;
     std::map<std::string, CameraStatus> last_camera;
@@ -114,7 +114,7 @@ struct Server::Impl {
     }
 
     // Appends under the lock; drops the oldest frame that is not being written when full.
-    void enqueue(Client& c, const Packet& p) {
+    void enqueue(Connection& c, const Packet& p) {
         c.queue.push_back(p);
         std::size_t frames = 0;
         for (const auto& q : c.queue) frames += q.is_frame ? 1 : 0;
@@ -156,7 +156,7 @@ struct Server::Impl {
             if (options.send_buffer_bytes > 0) {
                 ::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &options.send_buffer_bytes, sizeof options.send_buffer_bytes);
             }
-            auto c = std::make_unique<Client>();
+            auto c = std::make_unique<Connection>();
             c->fd = fd;
             c->stats.id = next_client_id++;
             c->stats.peer = peerName(peer);
@@ -167,7 +167,7 @@ struct Server::Impl {
     }
 
     // Writes as much of the client's queue as the socket takes. Returns false when the client is gone.
-    bool flush(Client& c) {
+    bool flush(Connection& c) {
         for (;;) {
             std::shared_ptr<const std::string> bytes;
             std::size_t offset = 0;
@@ -200,7 +200,7 @@ struct Server::Impl {
     }
 
     // Reads and discards what a client sends; false when it closed the connection.
-    static bool drain(Client& c) {
+    static bool drain(Connection& c) {
         char buf[4096];
         for (;;) {
             const ssize_t n = ::recv(c.fd, buf, sizeof buf, MSG_DONTWAIT);
@@ -227,7 +227,7 @@ struct Server::Impl {
 
     void run() {
         std::vector<pollfd> fds;
-        std::vector<Client*> polled;
+        std::vector<Connection*> polled;
         while (!quit) {
             fds.clear();
             polled.clear();
@@ -247,7 +247,7 @@ struct Server::Impl {
                 [[maybe_unused]] const auto n = ::read(wake_fd, &v, sizeof v);
             }
             for (std::size_t i = 0; i < polled.size(); ++i) {
-                Client& c = *polled[i];
+                Connection& c = *polled[i];
                 const short ev = fds[i + 2].revents;
                 if ((ev & (POLLERR | POLLNVAL)) || ((ev & POLLIN) && !drain(c)) || ((ev & POLLHUP) && !(ev & POLLIN))) {
                     c.closed = true;

@@ -10,7 +10,7 @@
 namespace trident::image_simulation {
 namespace {
 
-constexpr int kSuper = 3;  // supersamples per pixel side
+constexpr int kTargetSupersamples = 3;  // supersamples per pixel side
 
 std::mt19937_64 targetRng(std::uint64_t seed, std::uint64_t stream) {
     std::seed_seq seq{seed, stream, std::uint64_t{0xca1b}};
@@ -146,7 +146,7 @@ Image renderCamera(const camera::CameraModel& cam, const PlanarTarget& target, c
         };
         // Pixel-centre samples over the box and a one-pixel ring; a pixel whose 3 x 3 neighbourhood of
         // centre samples is uniform lies inside one region (features are several pixels wide) and
-        // takes its centre value; the others are integrated over kSuper x kSuper samples.
+        // takes its centre value; the others are integrated over kTargetSupersamples x kTargetSupersamples samples.
         const int cw = x1 - x0 + 3, chh = y1 - y0 + 3;
         std::vector<double> centre(static_cast<std::size_t>(cw) * chh);
         for (int y = 0; y < chh; ++y)
@@ -164,11 +164,11 @@ Image renderCamera(const camera::CameraModel& cam, const PlanarTarget& target, c
                     continue;
                 }
                 double acc = 0;
-                for (int sy = 0; sy < kSuper; ++sy) {
-                    const double v = y + (sy + 0.5) / kSuper - 0.5;
-                    for (int sx = 0; sx < kSuper; ++sx) acc += sample(x + (sx + 0.5) / kSuper - 0.5, v);
+                for (int sy = 0; sy < kTargetSupersamples; ++sy) {
+                    const double v = y + (sy + 0.5) / kTargetSupersamples - 0.5;
+                    for (int sx = 0; sx < kTargetSupersamples; ++sx) acc += sample(x + (sx + 0.5) / kTargetSupersamples - 0.5, v);
                 }
-                signal[static_cast<std::size_t>(y) * w + x] = static_cast<float>(acc / (kSuper * kSuper));
+                signal[static_cast<std::size_t>(y) * w + x] = static_cast<float>(acc / (kTargetSupersamples * kTargetSupersamples));
             }
         }
         gaussianBlur(signal, w, x0, y0, x1, y1, light.blur_sigma_px);

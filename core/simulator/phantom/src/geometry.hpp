@@ -4,9 +4,17 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
+#include "trident/phantom/phantom.hpp"
+
 namespace trident::phantom::detail {
+
+// A value in Hounsfield units as a voxel: rounded, clamped to [kMinHu, kMaxHu].
+inline std::int16_t hu(double value) {
+    return static_cast<std::int16_t>(std::floor(std::clamp(value, kMinHu, kMaxHu) + 0.5));
+}
 
 // The arch centreline y = a x^2 in the axial plane, parametrised by t = x; s is the arc length from
 // the apex (negative on the patient's right, x < 0).

@@ -65,10 +65,6 @@ void paintTube(const Grid& g, const std::vector<Eigen::Vector3d>& line, double r
     }
 }
 
-std::int16_t hu(double value) {
-    return static_cast<std::int16_t>(std::floor(std::clamp(value, kMinHu, kMaxHu) + 0.5));
-}
-
 Eigen::Isometry3d tubePose() {
     constexpr double deg = std::numbers::pi / 180.0;
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();

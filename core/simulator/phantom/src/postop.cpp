@@ -75,9 +75,9 @@ struct Cylinder {
     }
 };
 
-class Noise {  // splitmix64 and Marsaglia's polar method
+class PostopNoise {  // splitmix64 and Marsaglia's polar method
 public:
-    explicit Noise(std::uint64_t seed) : state_(detail::mix64(seed ^ 0x706f73746f70ULL)) {}
+    explicit PostopNoise(std::uint64_t seed) : state_(detail::mix64(seed ^ 0x706f73746f70ULL)) {}
     double normal() {
         double u, v, r2;
         do {
@@ -92,10 +92,6 @@ private:
     double uniform() { return static_cast<double>(detail::mix64(state_++) >> 11) * 0x1.0p-53; }
     std::uint64_t state_;
 };
-
-std::int16_t hu(double value) {
-    return static_cast<std::int16_t>(std::floor(std::clamp(value, kMinHu, kMaxHu) + 0.5));
-}
 
 void validate(const ImplantPlacement& actual, const PostopOptions& o) {
     const auto bad = [](const char* field, const std::string& what) {
@@ -212,7 +208,7 @@ PostopPhantom generatePostopPhantom(const PhantomOptions& preop, const ImplantPl
     const Eigen::Vector3d a_post = to_postop * actual.entry_mm, b_post = to_postop * actual.apex_mm;
     const bool streaks = options.content == PostopContent::TITANIUM_IMPLANT && options.streak_hu > 0.0;
     const double near = std::sqrt(3.0) * v;  // voxels whose cube may cross the implant surface
-    Noise noise(options.seed);
+    PostopNoise noise(options.seed);
     std::size_t idx = 0;
     for (int k = 0; k < vol.dims.z(); ++k)
         for (int j = 0; j < vol.dims.y(); ++j)
@@ -233,7 +229,7 @@ PostopPhantom generatePostopPhantom(const PhantomOptions& preop, const ImplantPl
                 }
                 if (streaks) value += streak(c, a_post, b_post, cyl.radius, options.streak_hu, options.streak_rays);
                 if (options.noise_hu > 0.0) value += options.noise_hu * noise.normal();
-                vol.voxels[idx] = hu(value);
+                vol.voxels[idx] = detail::hu(value);
             }
 
     PostopPhantom out;

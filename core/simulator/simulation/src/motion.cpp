@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 
 namespace trident::simulation {
 namespace {
@@ -69,6 +70,19 @@ private:
     double depth_, speed_;
 };
 
+class WaypointMotion final : public Motion {
+public:
+    WaypointMotion(std::vector<Eigen::Isometry3d> poses, double hold_s) : poses_(std::move(poses)), hold_(hold_s) {}
+    Eigen::Isometry3d poseAt(double t) const override {
+        const double k = std::floor(std::max(t, 0.0) / hold_);
+        return poses_[k >= static_cast<double>(poses_.size()) ? poses_.size() - 1 : static_cast<std::size_t>(k)];
+    }
+
+private:
+    std::vector<Eigen::Isometry3d> poses_;
+    double hold_;
+};
+
 class RandomSmoothMotion final : public Motion {
 public:
     RandomSmoothMotion(const Eigen::Vector3d& center, const Eigen::Vector3d& extent, const Eigen::Matrix3d& r,
@@ -124,6 +138,12 @@ std::unique_ptr<Motion> makeDrill(const Eigen::Vector3d& entry, const Eigen::Vec
                                   const Eigen::Vector3d& tip, const Eigen::Matrix3d& orientation, double depth_mm,
                                   double speed_mm_s) {
     return std::make_unique<DrillMotion>(entry, direction, tip, orientation, depth_mm, speed_mm_s);
+}
+
+std::unique_ptr<Motion> makeWaypoints(std::vector<Eigen::Isometry3d> poses, double hold_s) {
+    if (poses.empty()) throw std::invalid_argument("waypoint motion: no poses");
+    if (!(hold_s > 0.0)) throw std::invalid_argument("waypoint motion: the hold must be positive");
+    return std::make_unique<WaypointMotion>(std::move(poses), hold_s);
 }
 
 std::unique_ptr<Motion> makeRandomSmooth(const Eigen::Vector3d& center, const Eigen::Vector3d& extent_mm,

@@ -1,5 +1,7 @@
 #include "trident/simulation/remote.hpp"
 
+#include <algorithm>
+
 namespace trident::simulation {
 
 void RemoteChannel::play(const std::string& tool, std::shared_ptr<const Motion> motion) {
@@ -35,6 +37,7 @@ std::optional<Eigen::Isometry3d> RemoteChannel::poseAt(const std::string& tool, 
         const auto it = playing_.find(tool);
         if (it == playing_.end() || !it->second.motion) return std::nullopt;
         if (!it->second.start_s) it->second.start_s = t_s;
+        it->second.last_s = std::max(it->second.last_s, t_s);
         motion = it->second.motion;
         start = *it->second.start_s;
     }
@@ -44,6 +47,13 @@ std::optional<Eigen::Isometry3d> RemoteChannel::poseAt(const std::string& tool, 
 std::uint64_t RemoteChannel::plays() const {
     std::lock_guard lock(mutex_);
     return plays_;
+}
+
+std::optional<double> RemoteChannel::playedSeconds(const std::string& tool) const {
+    std::lock_guard lock(mutex_);
+    const auto it = playing_.find(tool);
+    if (it == playing_.end()) return std::nullopt;
+    return it->second.start_s ? it->second.last_s - *it->second.start_s : 0.0;
 }
 
 void RemoteChannel::setFault(const std::string& message) {

@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "trident/kernel/site_config.hpp"
 #include "trident/simulation/remote.hpp"
@@ -49,6 +50,9 @@ public:
     const Eigen::Vector3d& trueAxis() const { return axis_; }
     // Holds the tip on an image-frame point (a fiducial), `error_mm` off it in a direction seeded by `seed`.
     void touch(const Eigen::Vector3d& point_image, double error_mm = 0.0, unsigned seed = 0);
+    // Steps the tip over image-frame points (a trace of the teeth), holding each for `hold_s`, the pointer
+    // facing the cameras; then it stays on the last. Returns how long the trace takes (seconds).
+    double trace(const std::vector<Eigen::Vector3d>& points_image, double hold_s = 0.01);
     // Holds the tip `height_mm` above the entry on the planned axis, aligned with it.
     void hover(const Eigen::Vector3d& entry_image, const Eigen::Vector3d& apex_image, double height_mm = 5.0);
     // Drills from the planned entry moved `lateral_mm` sideways, along the planned axis tilted by `angle_deg`,
@@ -65,6 +69,8 @@ public:
     void blockCamera(const std::string& camera, bool blocked);
     bool cameraBlocked(const std::string& camera) const;
     std::uint64_t plays() const { return channel_->plays(); }
+    // Simulator seconds the hand's current motion has been played (nullopt before any).
+    std::optional<double> playedSeconds() const { return channel_->playedSeconds(tool_); }
 
 private:
     QaDriver() = default;

@@ -1,6 +1,7 @@
 #pragma once
 // How registration refuses: a RegistrationRefused (a trident::ConfigError, so the shell exits with
 // 2) whose what() is a complete sentence and whose reason() lets a caller react.
+#include <Eigen/Core>
 #include <string>
 #include <string_view>
 
@@ -37,5 +38,6 @@ private:
 std::string formatNumber(double v);
 // "(x, y, z)" with formatNumber.
 std::string formatPoint(double x, double y, double z);
+inline std::string formatPoint(const Eigen::Vector3d& p) { return formatPoint(p.x(), p.y(), p.z()); }
 
 }  // namespace trident::registration

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 namespace trident::simulation {
 
@@ -28,6 +29,10 @@ std::unique_ptr<Motion> makePivot(const Eigen::Vector3d& pivot, const Eigen::Vec
 std::unique_ptr<Motion> makeDrill(const Eigen::Vector3d& entry, const Eigen::Vector3d& direction,
                                   const Eigen::Vector3d& tip, const Eigen::Matrix3d& orientation, double depth_mm,
                                   double speed_mm_s);
+
+// Holds each of `poses` for `hold_s` in turn, then the last one (a pointer stepped over traced points).
+// Throws std::invalid_argument for no poses or a hold that is not positive.
+std::unique_ptr<Motion> makeWaypoints(std::vector<Eigen::Isometry3d> poses, double hold_s);
 
 // A smooth random path: sums of sinusoids with seeded frequencies and phases, position within
 // `center` +/- `extent_mm` and orientation within +/- `angle_deg` about `orientation`.

@@ -34,6 +34,9 @@ public:
     std::optional<Eigen::Isometry3d> poseAt(const std::string& tool, double t_s);
     // How many motions were played on this channel so far (for consoles waiting on the simulator).
     std::uint64_t plays() const;
+    // Simulator seconds the motion playing for `tool` has been played (0 until its first pose; nullopt when
+    // nothing was played for it), for consoles waiting for a scripted motion to finish.
+    std::optional<double> playedSeconds(const std::string& tool) const;
     // A simulated device fault (a pulled cable): while set, the simulator's next frame throws a
     // DeviceError with `message`, so the tracker stops as a real disconnect would. Empty clears it.
     void setFault(const std::string& message);
@@ -43,6 +46,7 @@ private:
     struct Playing {
         std::shared_ptr<const Motion> motion;
         std::optional<double> start_s;  // simulator time of its first pose
+        double last_s = 0.0;            // and of its latest
     };
     mutable std::mutex mutex_;
     std::map<std::string, Playing> playing_;
