@@ -58,4 +58,5 @@ install(DIRECTORY resources/ DESTINATION ${CMAKE_INSTALL_DATADIR}/trident)
 
 if(BUILD_TESTING)
     add_subdirectory(tests)
+    trident_add_sanitizer_stage()
 endif()

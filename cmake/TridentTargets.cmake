@@ -46,3 +46,35 @@ function(trident_add_component_dirs)
         endif()
     endforeach()
 endfunction()
+
+# Every target defined in `dir` and its subfolders, into `out`.
+function(trident_collect_targets dir out)
+    get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+    get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+    foreach(sub IN LISTS subdirs)
+        trident_collect_targets(${sub} more)
+        list(APPEND targets ${more})
+    endforeach()
+    set(${out} ${targets} PARENT_SCOPE)
+endfunction()
+
+# trident_sanitizer_stage: what the sanitizer stage of CI builds (scripts/dev.sh test) before it runs the
+# unit, integration and fuzz suites: every library, plugin, the CLI, the fixtures and those suites' tests;
+# not the clinical app's Qt widgets and executable, nor the gui and e2e harnesses, which the Release stage
+# runs (`ctest --preset asan` after a full build runs them under the sanitizers too).
+function(trident_add_sanitizer_stage)
+    trident_collect_targets(${PROJECT_SOURCE_DIR} all)
+    set(left_out trident_gui_widgets trident_gui gui_app_test experiment_e2e_test soak_driver detection_bench
+        trident_sanitizer_stage)
+    set(stage "")
+    foreach(t IN LISTS all)
+        get_target_property(type ${t} TYPE)
+        # (CTest's dashboard targets, Experimental and the rest, would run a dashboard)
+        if(NOT t IN_LIST left_out AND NOT type STREQUAL "INTERFACE_LIBRARY"
+           AND NOT t MATCHES "^(Continuous|Experimental|Nightly)")
+            list(APPEND stage ${t})
+        endif()
+    endforeach()
+    add_custom_target(trident_sanitizer_stage)
+    add_dependencies(trident_sanitizer_stage ${stage})
+endfunction()
