@@ -8,12 +8,11 @@
 #include "trident/instrument_calibration/drill.hpp"
 #include "trident/sdk/errors.hpp"
 
-#include "json_vector.hpp"
 #include "trident/instrument_calibration/refusal.hpp"
 
 namespace trident::instrument_calibration {
 
-using detail::jsonVector;
+using config::jsonVector;
 
 InstrumentModel readInstrumentModel(const config::JsonReader& node) {
     node.expectObject({"name", "tool", "tip_mm", "axis", "drill_model_to_tool", "drill_lengths_mm"});

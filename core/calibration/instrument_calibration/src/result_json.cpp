@@ -2,12 +2,11 @@
 
 #include <cmath>
 
-#include "json_vector.hpp"
 
 namespace trident::instrument_calibration {
 namespace {
 
-using detail::jsonVector;
+using config::jsonVector;
 
 config::Json points(const std::vector<Eigen::Vector3d>& pts) {
     config::Json a = config::Json::array();

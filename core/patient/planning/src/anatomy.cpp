@@ -5,7 +5,7 @@
 namespace trident::planning {
 namespace {
 
-config::Json vec(const Eigen::Vector3d& v) { return config::Json::array({v.x(), v.y(), v.z()}); }
+using config::jsonVector;
 
 }  // namespace
 
@@ -41,12 +41,12 @@ Anatomy loadAnatomy(const std::filesystem::path& file) {
 nlohmann::json anatomyToJson(const Anatomy& a) {
     config::Json j;
     j["nerve_canal_mm"] = config::Json::array();
-    for (const auto& p : a.nerve_canal_mm) j["nerve_canal_mm"].push_back(vec(p));
+    for (const auto& p : a.nerve_canal_mm) j["nerve_canal_mm"].push_back(jsonVector(p));
     j["nerve_canal_radius_mm"] = a.nerve_canal_radius_mm;
     j["teeth"] = config::Json::array();
     for (const auto& t : a.teeth) {
         j["teeth"].push_back(
-            {{"fdi", t.fdi}, {"crown_mm", vec(t.crown_mm)}, {"apex_mm", vec(t.apex_mm)}, {"radius_mm", t.radius_mm}});
+            {{"fdi", t.fdi}, {"crown_mm", jsonVector(t.crown_mm)}, {"apex_mm", jsonVector(t.apex_mm)}, {"radius_mm", t.radius_mm}});
     }
     j["other_implants"] = config::Json::array();
     for (const auto& p : a.other_implants) j["other_implants"].push_back(planToJson(p));

@@ -9,7 +9,7 @@
 namespace trident::planning {
 namespace {
 
-config::Json jsonPoint(const Eigen::Vector3d& v) { return config::Json::array({v.x(), v.y(), v.z()}); }
+using config::jsonVector;
 
 }  // namespace
 
@@ -26,8 +26,8 @@ nlohmann::json planToJson(const trident::ImplantPlan& plan) {
                     {"id", plan.implant.id},
                     {"diameter_mm", plan.implant.diameter_mm},
                     {"length_mm", plan.implant.length_mm}};
-    j["entry_mm"] = jsonPoint(plan.entry_mm);
-    j["apex_mm"] = jsonPoint(plan.apex_mm);
+    j["entry_mm"] = jsonVector(plan.entry_mm);
+    j["apex_mm"] = jsonVector(plan.apex_mm);
     j["findings"] = config::Json::array();
     for (const auto& f : plan.findings) j["findings"].push_back(findingToJson(f));
     return j;

@@ -18,4 +18,7 @@ Json readJsonFile(const std::filesystem::path& path);
 // Short description of a JSON value's type and content, for messages: `a string ("fast")`.
 inline std::string describe(const Json& value) { return describeJson(value); }
 
+// A point or direction as the files write it, [x, y, z] (what JsonReader::requiredVector3 reads).
+inline Json jsonVector(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
+
 }  // namespace trident::config
